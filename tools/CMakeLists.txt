@@ -1,0 +1,8 @@
+find_package(CLI11 CONFIG REQUIRED)
+find_package(spdlog REQUIRED)
+file(GLOB GENDP_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(gendp ${GENDP_TOOL_SOURCES})
+target_link_libraries(gendp PRIVATE gendp_platform spdlog::spdlog)
+target_link_libraries(gendp PRIVATE CLI11::CLI11)
+target_compile_definitions(gendp PRIVATE GENDP_VERSION="${PROJECT_VERSION}")
+set_target_properties(gendp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
