@@ -8,8 +8,6 @@ endif()
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
-# ISO mode (-std=c++20, not gnu++20) also makes GCC default to -ffp-contract=off, so
-# the SIMD and scalar paths round the same way and can be compared bit for bit.
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
@@ -20,6 +18,10 @@ option(GENDP_WITH_BULLET "Build the Bullet digital twin" ON)
 option(GENDP_BENCH "Build the Google Benchmark binaries" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No implicit FMA contraction: the scalar reference and SIMD paths then round the same way
+# and most kernels can be compared bit for bit (explicit xsimd::fma is still used where a
+# kernel wants it, e.g. GEMM).
+add_compile_options(-ffp-contract=off)
 if(GENDP_NATIVE)
   add_compile_options(-march=native)
 endif()
