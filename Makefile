@@ -69,7 +69,7 @@ format-check:
 
 # Fixed-point kernels cross-built for aarch64, run under qemu-user, hashes compared.
 check-aarch64:
-	bash tools/check_aarch64.sh
+	bash tests/aarch64/check.sh
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD)

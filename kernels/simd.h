@@ -3,6 +3,18 @@
 // compile flags: AVX-512 / AVX2 / SSE on x86-64, NEON on aarch64).
 #include <cstddef>
 
+// GCC 12 reports false -Wmaybe-uninitialized warnings inside avx512fintrin.h (its
+// _mm512_undefined_* idiom, GCC PR 105593, fixed in GCC 13) wherever AVX-512 intrinsics are
+// inlined. The diagnostic state is looked up at the intrinsic's own line, so silencing it
+// around the first inclusion of the intrinsics headers silences exactly those, nothing in
+// our code. Include this header before Eigen or any other SIMD header.
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ < 13 && defined(__x86_64__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#include <immintrin.h>
+#pragma GCC diagnostic pop
+#endif
 #include <xsimd/xsimd.hpp>
 
 namespace gendp::kernels {
