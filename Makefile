@@ -7,7 +7,7 @@ CMAKE_FLAGS ?=
 
 # Every Debian package the project builds, tests or trains with. libopenblas0-pthread keeps
 # libtorch off the reference BLAS (~10x slower training).
-DEB_PACKAGES := build-essential cmake ninja-build pkg-config git clang-format \
+DEB_PACKAGES := build-essential cmake ninja-build pkg-config git clang-format python3 file \
   libeigen3-dev libxsimd-dev \
   libopencv-dev libbullet-dev liburdfdom-dev liburdfdom-headers-dev \
   cyclonedds-dev cyclonedds-tools \
@@ -60,6 +60,7 @@ bench: build
 	  echo "$$cmd"; echo "$$cmd" > results/bench/$$name.cmd; \
 	  OMP_NUM_THREADS=1 $$cmd || exit 1; \
 	done
+	python3 tests/bench/summarize.py results/bench
 
 format:
 	find $(FORMAT_DIRS) -name '*.h' -o -name '*.cpp' | xargs clang-format -i
