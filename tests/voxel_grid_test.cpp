@@ -79,9 +79,16 @@ TEST(VoxelGrid, RadixPathIsBitIdenticalToReference) {
     const auto na = voxel_downsample_ref(p, in.view(), a.span(), scratch.data());
     const auto nb = voxel_downsample(p, in.view(), b.span(), scratch.data());
     ASSERT_EQ(na, nb) << n;
-    EXPECT_EQ(0, std::memcmp(a.x.data(), b.x.data(), na * sizeof(float)));
-    EXPECT_EQ(0, std::memcmp(a.y.data(), b.y.data(), na * sizeof(float)));
-    EXPECT_EQ(0, std::memcmp(a.z.data(), b.z.data(), na * sizeof(float)));
+    a.x.resize(na), a.y.resize(na), a.z.resize(na), b.x.resize(nb), b.y.resize(nb), b.z.resize(nb);
+    // Bitwise: compare the float arrays as integers.
+    auto bits = [](const std::vector<float>& v) {
+      std::vector<std::uint32_t> out(v.size());
+      if (!v.empty()) std::memcpy(out.data(), v.data(), v.size() * sizeof(float));
+      return out;
+    };
+    EXPECT_EQ(bits(a.x), bits(b.x));
+    EXPECT_EQ(bits(a.y), bits(b.y));
+    EXPECT_EQ(bits(a.z), bits(b.z));
     // One output per distinct occupied cell, each inside its cell's box.
     std::set<std::int64_t> cells;
     for (int i = 0; i < n; ++i) {
