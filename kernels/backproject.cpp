@@ -1,5 +1,6 @@
 #include "kernels/backproject.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -30,12 +31,6 @@ inline void backproject_pixel(const BackprojectParams& p, int u, int v, std::uin
   *y = ok ? wy : 0.0f;
   *z = ok ? wz : 0.0f;
   *valid = ok ? 1 : 0;
-}
-
-std::int32_t saturate_i32(std::int64_t v) {
-  if (v > INT32_MAX) return INT32_MAX;
-  if (v < INT32_MIN) return INT32_MIN;
-  return static_cast<std::int32_t>(v);
 }
 
 std::int32_t round_to_i32(double v, double limit) {
@@ -106,31 +101,34 @@ std::int32_t metres_to_q10mm(double metres) {
   return round_to_i32(metres * 1000.0 * (1 << kPosQ), 2147483647.0);
 }
 
-BackprojectFixedParams prepare_backproject_fixed(const BackprojectParams& p, std::int32_t* ax_table,
-                                                 std::int32_t* ay_table) {
-  // |ray slope| is capped at 8 (a 165 degree field of view) so the int64 products below
-  // cannot overflow.
-  constexpr double kRayLimit = kMaxRaySlope * (1 << kRayQ);
+BackprojectFixedParams prepare_backproject_fixed(const BackprojectParams& p, std::int32_t* col_table,
+                                                 std::int32_t* row_table) {
+  // Slopes are capped so |col + row| < 2^25 and every product below fits int64 with room.
+  constexpr double kQ = 1 << kRayQ;
+  constexpr double kLimit = 2 * kMaxRaySlope * kQ;
   BackprojectFixedParams f;
   f.width = p.width;
   f.height = p.height;
   const double fx = p.intrinsics.fx, fy = p.intrinsics.fy;
   const double cx = p.intrinsics.cx, cy = p.intrinsics.cy;
+  const float* r = p.cam_to_world.r;
   for (int u = 0; u < p.width; ++u) {
-    const double a = (u - cx) / fx * (1 << kRayQ);
-    f.rays_clamped |= !(std::abs(a) <= kRayLimit);
-    ax_table[u] = round_to_i32(a, kRayLimit);
+    double s = (u - cx) / fx;
+    f.rays_clamped |= !(std::abs(s) <= kMaxRaySlope);
+    s = s == s ? std::clamp(s, -kMaxRaySlope, kMaxRaySlope) : 0.0;
+    for (int i = 0; i < 3; ++i) col_table[i * p.width + u] = round_to_i32(r[i * 3 + 0] * s * kQ, kLimit);
   }
   for (int v = 0; v < p.height; ++v) {
-    const double a = (v - cy) / fy * (1 << kRayQ);
-    f.rays_clamped |= !(std::abs(a) <= kRayLimit);
-    ay_table[v] = round_to_i32(a, kRayLimit);
+    double s = (v - cy) / fy;
+    f.rays_clamped |= !(std::abs(s) <= kMaxRaySlope);
+    s = s == s ? std::clamp(s, -kMaxRaySlope, kMaxRaySlope) : 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const double a = r[i * 3 + 1] * s;
+      row_table[i * p.height + v] = round_to_i32((a + r[i * 3 + 2]) * kQ, kLimit);
+    }
   }
-  f.ax = ax_table;
-  f.ay = ay_table;
-  for (int i = 0; i < 9; ++i) {
-    f.r[i] = round_to_i32(static_cast<double>(p.cam_to_world.r[i]) * (1 << kRotQ), 2.0 * (1 << kRotQ) - 1);
-  }
+  f.col = col_table;
+  f.row = row_table;
   for (int i = 0; i < 3; ++i) {
     f.t[i] = metres_to_q10mm(p.cam_to_world.t[i]);
     f.box_min[i] = metres_to_q10mm(p.workspace.min[i]);
@@ -141,28 +139,28 @@ BackprojectFixedParams prepare_backproject_fixed(const BackprojectParams& p, std
 
 void backproject_fixed(const BackprojectFixedParams& p, const std::uint16_t* depth, std::int32_t* x,
                        std::int32_t* y, std::int32_t* z, std::uint8_t* valid) {
-  constexpr std::int64_t kHalfRay = std::int64_t{1} << (kRayQ - kPosQ - 1);
-  constexpr std::int64_t kHalfRot = std::int64_t{1} << (kRotQ - 1);
-  const std::int64_t r0 = p.r[0], r1 = p.r[1], r2 = p.r[2], r3 = p.r[3], r4 = p.r[4];
-  const std::int64_t r5 = p.r[5], r6 = p.r[6], r7 = p.r[7], r8 = p.r[8];
+  constexpr int kShift = kRayQ - kPosQ;
+  constexpr std::int64_t kHalf = std::int64_t{1} << (kShift - 1);
+  const int w = p.width;
+  const std::int32_t* cx = p.col;
+  const std::int32_t* cy = p.col + w;
+  const std::int32_t* cz = p.col + 2 * w;
   for (int v = 0; v < p.height; ++v) {
-    const std::int64_t row = static_cast<std::int64_t>(v) * p.width;
-    const std::int64_t ay = p.ay[v];
-    for (int u = 0; u < p.width; ++u) {
+    const std::int64_t row = static_cast<std::int64_t>(v) * w;
+    const std::int32_t rx = p.row[v], ry = p.row[p.height + v], rz = p.row[2 * p.height + v];
+    // Plain integer loop over the row: the compiler vectorises it (no branches, no calls).
+    for (int u = 0; u < w; ++u) {
       const std::int64_t i = row + u;
       const std::int64_t d = depth[i];
-      // Camera frame, Q10 mm. C++20 defines >> on negative values as arithmetic.
-      const std::int64_t xc = (p.ax[u] * d + kHalfRay) >> (kRayQ - kPosQ);
-      const std::int64_t yc = (ay * d + kHalfRay) >> (kRayQ - kPosQ);
-      const std::int64_t zc = d << kPosQ;
-      const std::int32_t wx = saturate_i32(((r0 * xc + r1 * yc + r2 * zc + kHalfRot) >> kRotQ) + p.t[0]);
-      const std::int32_t wy = saturate_i32(((r3 * xc + r4 * yc + r5 * zc + kHalfRot) >> kRotQ) + p.t[1]);
-      const std::int32_t wz = saturate_i32(((r6 * xc + r7 * yc + r8 * zc + kHalfRot) >> kRotQ) + p.t[2]);
+      // C++20 defines >> on negative values as arithmetic (floor).
+      const std::int64_t wx = ((std::int64_t{cx[u] + rx} * d + kHalf) >> kShift) + p.t[0];
+      const std::int64_t wy = ((std::int64_t{cy[u] + ry} * d + kHalf) >> kShift) + p.t[1];
+      const std::int64_t wz = ((std::int64_t{cz[u] + rz} * d + kHalf) >> kShift) + p.t[2];
       const bool ok = d > 0 && wx >= p.box_min[0] && wx <= p.box_max[0] && wy >= p.box_min[1] &&
                       wy <= p.box_max[1] && wz >= p.box_min[2] && wz <= p.box_max[2];
-      x[i] = ok ? wx : 0;
-      y[i] = ok ? wy : 0;
-      z[i] = ok ? wz : 0;
+      x[i] = ok ? static_cast<std::int32_t>(wx) : 0;
+      y[i] = ok ? static_cast<std::int32_t>(wy) : 0;
+      z[i] = ok ? static_cast<std::int32_t>(wz) : 0;
       valid[i] = ok ? 1 : 0;
     }
   }

@@ -32,21 +32,22 @@ void backproject(const BackprojectParams& p, const std::uint16_t* depth, float* 
                  float* z, std::uint8_t* valid);
 
 // Fixed-point formats:
-//   ray tables  Q20   ax[u] = round((u - cx) / fx * 2^20), ay[v] likewise (int32)
-//   rotation    Q30   round(r * 2^30)                                      (int32)
+//   ray tables  Q20   the world-frame ray direction split by axis, per column and per row:
+//                     col[i][u] = round(R[i][0] * (u - cx) / fx * 2^20)
+//                     row[i][v] = round((R[i][1] * (v - cy) / fy + R[i][2]) * 2^20)
+//                     so R · ((u - cx) / fx, (v - cy) / fy, 1) = col[.][u] + row[.][v]
 //   positions   Q10 mm, i.e. 1/1024 mm: round(metres * 1000 * 2^10)         (int32, ±2 km)
-// Per pixel: camera xyz = (a * z_mm + 2^9) >> 10 (Q10 mm); world = (R·p + 2^29) >> 30 + t,
-// all products in int64 (no overflow for any uint16 depth and |r| <= 1). Depth units are
+// Per pixel (depth d in mm): world_i = ((col[i][u] + row[i][v]) * d + 2^9) >> 10 + t_i,
+// three int32 adds and three 32×32→64 products, saturated to int32. Depth units are
 // millimetres (depth_scale must be 0.001).
 inline constexpr int kRayQ = 20;
-inline constexpr int kRotQ = 30;
 inline constexpr int kPosQ = 10;
+inline constexpr double kMaxRaySlope = 8.0;  // |(u - cx) / fx| limit: a 165 degree view
 
 struct BackprojectFixedParams {
   int width = 0, height = 0;
-  const std::int32_t* ax = nullptr;  // width entries
-  const std::int32_t* ay = nullptr;  // height entries
-  std::int32_t r[9] = {};
+  const std::int32_t* col = nullptr;  // 3 × width: x, y, z components
+  const std::int32_t* row = nullptr;  // 3 × height
   std::int32_t t[3] = {};
   std::int32_t box_min[3] = {};
   std::int32_t box_max[3] = {};
@@ -56,17 +57,16 @@ struct BackprojectFixedParams {
   bool rays_clamped = false;
 };
 
-inline constexpr double kMaxRaySlope = 8.0;  // a 165 degree field of view
-
 // Metres → Q10 mm, rounded to nearest (ties away from zero) and saturated to int32.
 std::int32_t metres_to_q10mm(double metres);
 inline double q10mm_to_metres(std::int32_t q) { return q / (1000.0 * (1 << kPosQ)); }
 
-// Fills the caller's tables (width and height int32 entries) and the Q constants from the
-// float parameters. Done once at init; uses double and round-to-nearest only, so the tables
-// are the same on every IEEE-754 platform.
-BackprojectFixedParams prepare_backproject_fixed(const BackprojectParams& p, std::int32_t* ax_table,
-                                                 std::int32_t* ay_table);
+// Fills the caller's tables (3 × width and 3 × height int32 entries) and the Q constants
+// from the float parameters. Done once at init in double with round-to-nearest and no FMA
+// contraction (the build's -ffp-contract=off), so the tables are the same on every
+// IEEE-754 platform.
+BackprojectFixedParams prepare_backproject_fixed(const BackprojectParams& p, std::int32_t* col_table,
+                                                 std::int32_t* row_table);
 
 // x, y, z in Q10 mm.
 void backproject_fixed(const BackprojectFixedParams& p, const std::uint16_t* depth, std::int32_t* x,

@@ -132,7 +132,7 @@ TEST(Backproject, FixedPointWithinHalfMillimetreOutToTwoMetres) {
       BackprojectParams p = random_params(rng, w, h);
       p.workspace = Box3{{-1.5f, -1.5f, -1.5f}, {1.5f, 1.5f, 1.5f}};
       const auto depth = random_depth(rng, w * h, 2000);
-      std::vector<std::int32_t> ax(w), ay(h);
+      std::vector<std::int32_t> ax(3 * w), ay(3 * h);
       const BackprojectFixedParams f = prepare_backproject_fixed(p, ax.data(), ay.data());
       ASSERT_FALSE(f.rays_clamped);
       Output a(w * h);
@@ -175,7 +175,7 @@ TEST(Backproject, FixedPointHandlesFullDepthRange) {
   p.intrinsics = {1.0f, 1.0f, 0.0f, 0.0f};  // extreme slope: u = 2 -> 2 m per metre of depth
   p.workspace = Box3{{-1e6f, -1e6f, -1e6f}, {1e6f, 1e6f, 1e6f}};
   std::vector<std::uint16_t> depth = {65535, 65535, 65535};
-  std::vector<std::int32_t> ax(3), ay(1);
+  std::vector<std::int32_t> ax(9), ay(3);
   const auto f = prepare_backproject_fixed(p, ax.data(), ay.data());
   FixedOutput q(3);
   backproject_fixed(f, depth.data(), q.x.data(), q.y.data(), q.z.data(), q.valid.data());
@@ -190,7 +190,7 @@ TEST(Backproject, FixedPointFlagsFieldOfViewItCannotRepresent) {
   p.width = 100;
   p.height = 1;
   p.intrinsics = {5.0f, 5.0f, 0.0f, 0.0f};  // u = 99 -> slope 19.8 > kMaxRaySlope
-  std::vector<std::int32_t> ax(100), ay(1);
+  std::vector<std::int32_t> ax(300), ay(3);
   EXPECT_TRUE(prepare_backproject_fixed(p, ax.data(), ay.data()).rays_clamped);
   p.intrinsics.fx = p.intrinsics.fy = 0.0f;  // division by zero: inf and NaN slopes
   EXPECT_TRUE(prepare_backproject_fixed(p, ax.data(), ay.data()).rays_clamped);
@@ -211,7 +211,7 @@ TEST(Backproject, NoHeapAllocation) {
   const auto depth = random_depth(rng, w * h, 2000);
   Output o(w * h);
   FixedOutput q(w * h);
-  std::vector<std::int32_t> ax(w), ay(h);
+  std::vector<std::int32_t> ax(3 * w), ay(3 * h);
   const auto f = prepare_backproject_fixed(p, ax.data(), ay.data());
   test::AllocCounter counter;
   for (int i = 0; i < 50; ++i) {

@@ -61,13 +61,12 @@ int main() {
     p.workspace = Box3{{-0.75f, -0.5f, 0.0f}, {0.75f, 1.0f, 1.5f}};
     std::vector<std::uint16_t> depth(w * h);
     for (auto& d : depth) d = static_cast<std::uint16_t>(rng.next() % 8 ? 200 + rng.next() % 1800 : 0);
-    std::vector<std::int32_t> ax(w), ay(h), x(w * h), y(w * h), z(w * h);
+    std::vector<std::int32_t> ax(3 * w), ay(3 * h), x(w * h), y(w * h), z(w * h);
     std::vector<std::uint8_t> valid(w * h);
     const BackprojectFixedParams f = prepare_backproject_fixed(p, ax.data(), ay.data());
     backproject_fixed(f, depth.data(), x.data(), y.data(), z.data(), valid.data());
     tables.insert(tables.end(), ax.begin(), ax.end());
     tables.insert(tables.end(), ay.begin(), ay.end());
-    tables.insert(tables.end(), f.r, f.r + 9);
     tables.insert(tables.end(), f.t, f.t + 3);
     all_x.insert(all_x.end(), x.begin(), x.end());
     all_y.insert(all_y.end(), y.begin(), y.end());

@@ -114,10 +114,10 @@ void BM_Backproject4x240x320(benchmark::State& state) {
   const DepthScene& s = scene();
   const int n = kW * kH;
   std::vector<float> x(n), y(n), z(n);
-  std::vector<std::int32_t> qx(n), qy(n), qz(n), ax(kViews * kW), ay(kViews * kH);
+  std::vector<std::int32_t> qx(n), qy(n), qz(n), ax(3 * kViews * kW), ay(3 * kViews * kH);
   std::vector<std::uint8_t> valid(n);
   BackprojectFixedParams f[kViews];
-  for (int v = 0; v < kViews; ++v) f[v] = prepare_backproject_fixed(s.params[v], &ax[v * kW], &ay[v * kH]);
+  for (int v = 0; v < kViews; ++v) f[v] = prepare_backproject_fixed(s.params[v], &ax[3 * v * kW], &ay[3 * v * kH]);
   for (auto _ : state) {
     for (int v = 0; v < kViews; ++v) {
       const std::uint16_t* d = s.depth.data() + v * n;
