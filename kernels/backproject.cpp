@@ -76,8 +76,8 @@ void backproject(const BackprojectParams& p, const std::uint16_t* depth, float* 
       for (int j = 0; j < L; ++j) dbuf[j] = static_cast<float>(d[j]);
       const B draw = B::load_aligned(dbuf);
       const B zc = draw * scale;
-      const B xc = (B(static_cast<float>(u)) + lane - cx) * zc / fx;
-      const B yc = yrow * zc / fy;
+      const B xc = div_exact((B(static_cast<float>(u)) + lane - cx) * zc, fx);
+      const B yc = div_exact(yrow * zc, fy);
       const B wx = B(r[0]) * xc + B(r[1]) * yc + B(r[2]) * zc + B(t[0]);
       const B wy = B(r[3]) * xc + B(r[4]) * yc + B(r[5]) * zc + B(t[1]);
       const B wz = B(r[6]) * xc + B(r[7]) * yc + B(r[8]) * zc + B(t[2]);

@@ -67,8 +67,8 @@ void project_points(const ViewProjection& view, const std::uint16_t* depth, Poin
     const B cy = B(r[3]) * px + B(r[4]) * py + B(r[5]) * pz + B(t[1]);
     const B cz = B(r[6]) * px + B(r[7]) * py + B(r[8]) * pz + B(t[2]);
     const auto front = cz > zero;
-    xsimd::select(front, fx * cx / cz + kcx, nan).store_unaligned(out.u + i);
-    xsimd::select(front, fy * cy / cz + kcy, nan).store_unaligned(out.v + i);
+    xsimd::select(front, div_exact(fx * cx, cz) + kcx, nan).store_unaligned(out.u + i);
+    xsimd::select(front, div_exact(fy * cy, cz) + kcy, nan).store_unaligned(out.v + i);
     cz.store_unaligned(out.z_cam + i);
     // The depth gather stays scalar: it is a table lookup, not arithmetic.
     for (std::int64_t j = i; j < i + L; ++j) {

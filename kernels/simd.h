@@ -25,4 +25,15 @@ inline constexpr std::size_t kFloatLanes = FloatBatch::size;
 // e.g. "avx512bw", "avx2", "neon64".
 const char* simd_arch_name();
 
+// Correctly rounded float division. xsimd 8.1 divides float batches on NEON with a
+// reciprocal estimate refined by Newton-Raphson (not IEEE-exact), which would break the
+// bit-for-bit match with the scalar references on ARM; AArch64 has a real FDIV.
+inline FloatBatch div_exact(const FloatBatch& a, const FloatBatch& b) {
+#if defined(__aarch64__)
+  return FloatBatch(vdivq_f32(a, b));
+#else
+  return a / b;
+#endif
+}
+
 }  // namespace gendp::kernels
