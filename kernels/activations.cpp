@@ -77,7 +77,7 @@ void mish(const float* x, float* y, std::size_t n) {
     // tanh(log1p(e)) = ((1+e)² - 1) / ((1+e)² + 1) = n / (n + 2), n = e (e + 2).
     const FloatBatch e = xsimd::exp(xsimd::min(v, threshold));
     const FloatBatch num = e * (e + two);
-    return xsimd::select(v > threshold, v, v * (num / (num + two)));
+    return xsimd::select(v > threshold, v, v * div_exact(num, num + two));
   });
 }
 

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Cross-builds kernel checks for aarch64 and runs them under qemu-user:
 #  1. fixed_point_hash: every fixed-point output must hash the same as on x86-64;
-#  2. simd_parity: every optimised float kernel must match its scalar reference bit for
-#     bit on both platforms (on aarch64 xsimd runs NEON code).
+#  2. simd_parity: every optimised geometry kernel must match its scalar reference bit for
+#     bit on both platforms (on aarch64 xsimd runs NEON code);
+#  3. neural_parity: the neural-op and diffusion kernels against their references on both
+#     platforms (bit for bit where the order of operations is the same, else bounded).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 out=${BUILD_DIR:-$root/build}/aarch64-check
@@ -23,6 +25,12 @@ build() {  # name, sources...
 }
 build fixed_point_hash "$root/tests/aarch64/fixed_point_hash.cpp" "${kernels[@]}"
 build simd_parity "$root/tests/aarch64/simd_parity.cpp" "${kernels[@]}" "${geometry[@]}"
+neural=()
+for k in gemm conv1d conv_transpose1d norm activations linear group_max sinusoidal_embedding \
+         diffusion_schedule ddpm_step ddim_step philox; do
+  neural+=("$root/kernels/$k.cpp")
+done
+build neural_parity "$root/tests/aarch64/neural_parity.cpp" "${neural[@]}"
 
 "$out/fixed_point_hash.native" > "$out/native.txt"
 qemu-aarch64 "$out/fixed_point_hash.aarch64" > "$out/aarch64.txt"
@@ -43,3 +51,9 @@ if cmp -s "$out/parity_native.txt" "$out/parity_aarch64.txt"; then
 else
   echo "check-aarch64: note: float reference outputs differ across platforms (allowed: only the fixed-point kernels promise that)"
 fi
+
+echo "neural ops, x86-64:"
+"$out/neural_parity.native" || { echo "check-aarch64: neural-op parity failed on x86-64"; exit 1; }
+echo "neural ops, aarch64 (qemu):"
+qemu-aarch64 "$out/neural_parity.aarch64" || { echo "check-aarch64: neural-op parity failed on aarch64"; exit 1; }
+echo "check-aarch64: passed"
