@@ -9,15 +9,17 @@ namespace {
 std::byte* allocate_aligned(std::size_t bytes) {
   // At least one alignment unit so an empty plan still has a valid base pointer.
   const std::size_t n = bytes == 0 ? kArenaAlignment : bytes;
-  return static_cast<std::byte*>(::operator new(n, std::align_val_t{kArenaAlignment}));
+  return static_cast<std::byte*>(::operator new (n, std::align_val_t{kArenaAlignment}));
 }
 
-std::string mib(std::size_t bytes) { return std::to_string(bytes) + " B"; }
+std::string mib(std::size_t bytes) {
+  return std::to_string(bytes) + " B";
+}
 
 }  // namespace
 
 void Arena::FreeAligned::operator()(std::byte* p) const {
-  ::operator delete(p, std::align_val_t{kArenaAlignment});
+  ::operator delete (p, std::align_val_t{kArenaAlignment});
 }
 
 Arena::Arena(ArenaPlan& plan) {
@@ -59,9 +61,9 @@ void Arena::bind(ArenaPlan& plan) {
     if (r.region != ArenaRegion::kPersistent) continue;
     if (r.offset + r.bytes > capacity_) {
       const std::size_t remaining = r.offset < capacity_ ? capacity_ - r.offset : 0;
-      throw InitError("arena too small: persistent buffer '" + r.name + "' needs " +
-                      mib(r.bytes) + ", " + mib(remaining) + " remain of " + mib(capacity_) +
-                      " (the plan needs " + mib(plan.total_bytes()) + ")");
+      throw InitError("arena too small: persistent buffer '" + r.name + "' needs " + mib(r.bytes) +
+                      ", " + mib(remaining) + " remain of " + mib(capacity_) + " (the plan needs " +
+                      mib(plan.total_bytes()) + ")");
     }
   }
   const BufferRequest* worst = nullptr;

@@ -9,9 +9,13 @@
 namespace gendp {
 namespace {
 
-std::size_t align_up(std::size_t v, std::size_t a) { return (v + a - 1) / a * a; }
+std::size_t align_up(std::size_t v, std::size_t a) {
+  return (v + a - 1) / a * a;
+}
 
-bool is_pow2(std::size_t a) { return a != 0 && (a & (a - 1)) == 0; }
+bool is_pow2(std::size_t a) {
+  return a != 0 && (a & (a - 1)) == 0;
+}
 
 bool lifetimes_overlap(const BufferRequest& a, const BufferRequest& b) {
   return a.first_op <= b.last_op && b.first_op <= a.last_op;
@@ -84,8 +88,9 @@ void ArenaPlan::freeze() {
     for (std::size_t j : placed) {
       if (lifetimes_overlap(r, requests_[j]) && requests_[j].bytes > 0) live.push_back(j);
     }
-    std::sort(live.begin(), live.end(),
-              [&](std::size_t a, std::size_t b) { return requests_[a].offset < requests_[b].offset; });
+    std::sort(live.begin(), live.end(), [&](std::size_t a, std::size_t b) {
+      return requests_[a].offset < requests_[b].offset;
+    });
     std::size_t candidate = 0;
     for (std::size_t j : live) {
       const BufferRequest& o = requests_[j];
@@ -117,7 +122,9 @@ const BufferRequest& ArenaPlan::request(BufferHandle h) const {
   return requests_[h.id];
 }
 
-std::size_t ArenaPlan::scratch_base() const { return align_up(persistent_bytes_, kArenaAlignment); }
+std::size_t ArenaPlan::scratch_base() const {
+  return align_up(persistent_bytes_, kArenaAlignment);
+}
 
 std::size_t ArenaPlan::scratch_unshared_bytes() const {
   std::size_t total = 0;
@@ -140,8 +147,8 @@ std::string ArenaPlan::report() const {
       std::snprintf(line, sizeof line, "%-32s %-10s %12zu %12zu [%d, %d]\n", r.name.c_str(),
                     "scratch", r.bytes, abs, r.first_op, r.last_op);
     } else {
-      std::snprintf(line, sizeof line, "%-32s %-10s %12zu %12zu\n", r.name.c_str(),
-                    "persistent", r.bytes, abs);
+      std::snprintf(line, sizeof line, "%-32s %-10s %12zu %12zu\n", r.name.c_str(), "persistent",
+                    r.bytes, abs);
     }
     out += line;
   }

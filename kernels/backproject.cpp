@@ -101,8 +101,8 @@ std::int32_t metres_to_q10mm(double metres) {
   return round_to_i32(metres * 1000.0 * (1 << kPosQ), 2147483647.0);
 }
 
-BackprojectFixedParams prepare_backproject_fixed(const BackprojectParams& p, std::int32_t* col_table,
-                                                 std::int32_t* row_table) {
+BackprojectFixedParams prepare_backproject_fixed(const BackprojectParams& p,
+                                                 std::int32_t* col_table, std::int32_t* row_table) {
   // Slopes are capped so |col + row| < 2^25 and every product below fits int64 with room.
   constexpr double kQ = 1 << kRayQ;
   constexpr double kLimit = 2 * kMaxRaySlope * kQ;
@@ -116,7 +116,8 @@ BackprojectFixedParams prepare_backproject_fixed(const BackprojectParams& p, std
     double s = (u - cx) / fx;
     f.rays_clamped |= !(std::abs(s) <= kMaxRaySlope);
     s = s == s ? std::clamp(s, -kMaxRaySlope, kMaxRaySlope) : 0.0;
-    for (int i = 0; i < 3; ++i) col_table[i * p.width + u] = round_to_i32(r[i * 3 + 0] * s * kQ, kLimit);
+    for (int i = 0; i < 3; ++i)
+      col_table[i * p.width + u] = round_to_i32(r[i * 3 + 0] * s * kQ, kLimit);
   }
   for (int v = 0; v < p.height; ++v) {
     double s = (v - cy) / fy;

@@ -59,14 +59,16 @@ struct BackprojectFixedParams {
 
 // Metres → Q10 mm, rounded to nearest (ties away from zero) and saturated to int32.
 std::int32_t metres_to_q10mm(double metres);
-inline double q10mm_to_metres(std::int32_t q) { return q / (1000.0 * (1 << kPosQ)); }
+inline double q10mm_to_metres(std::int32_t q) {
+  return q / (1000.0 * (1 << kPosQ));
+}
 
 // Fills the caller's tables (3 × width and 3 × height int32 entries) and the Q constants
 // from the float parameters. Done once at init in double with round-to-nearest and no FMA
 // contraction (the build's -ffp-contract=off), so the tables are the same on every
 // IEEE-754 platform.
-BackprojectFixedParams prepare_backproject_fixed(const BackprojectParams& p, std::int32_t* col_table,
-                                                 std::int32_t* row_table);
+BackprojectFixedParams prepare_backproject_fixed(const BackprojectParams& p,
+                                                 std::int32_t* col_table, std::int32_t* row_table);
 
 // x, y, z in Q10 mm.
 void backproject_fixed(const BackprojectFixedParams& p, const std::uint16_t* depth, std::int32_t* x,

@@ -11,8 +11,7 @@ namespace {
 // Pads the slots after `found` and records the count.
 inline void finish(BallQueryPadding padding, int nsample, int found, std::int32_t* row,
                    std::int32_t* count) {
-  const std::int32_t fill =
-      padding == BallQueryPadding::kMinusOne ? -1 : (found > 0 ? row[0] : 0);
+  const std::int32_t fill = padding == BallQueryPadding::kMinusOne ? -1 : (found > 0 ? row[0] : 0);
   for (int s = found; s < nsample; ++s) row[s] = fill;
   if (count) *count = found;
 }

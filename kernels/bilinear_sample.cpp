@@ -21,8 +21,7 @@ inline Corners corners_at(const FeatureGridView& g, float sx, float sy, float u,
   Corners c;
   const float gx = u * sx, gy = v * sy;
   // Outside [-1, w] no corner can be inside; this also rejects NaN and inf before any cast.
-  if (!(gx > -1.0f && gx < static_cast<float>(g.w) && gy > -1.0f &&
-        gy < static_cast<float>(g.h))) {
+  if (!(gx > -1.0f && gx < static_cast<float>(g.w) && gy > -1.0f && gy < static_cast<float>(g.h))) {
     return c;
   }
   const float fx0 = std::floor(gx), fy0 = std::floor(gy);
@@ -34,8 +33,7 @@ inline Corners corners_at(const FeatureGridView& g, float sx, float sy, float u,
   for (int j = 0; j < 2; ++j) {
     for (int i = 0; i < 2; ++i) {
       if (xs[i] < 0 || xs[i] >= g.w || ys[j] < 0 || ys[j] >= g.h) continue;
-      c.f[j * 2 + i] =
-          g.data + (static_cast<std::int64_t>(ys[j]) * g.w + xs[i]) * g.channels;
+      c.f[j * 2 + i] = g.data + (static_cast<std::int64_t>(ys[j]) * g.w + xs[i]) * g.channels;
       c.w[j * 2 + i] = wx[i] * wy[j];
     }
   }

@@ -18,7 +18,7 @@ struct FeatureGridView {
 
 void sample_bilinear_ref(const FeatureGridView& grid, int image_width, int image_height,
                          const float* u, const float* v, std::int64_t m, float* out);
-void sample_bilinear(const FeatureGridView& grid, int image_width, int image_height,
-                     const float* u, const float* v, std::int64_t m, float* out);
+void sample_bilinear(const FeatureGridView& grid, int image_width, int image_height, const float* u,
+                     const float* v, std::int64_t m, float* out);
 
 }  // namespace gendp::kernels

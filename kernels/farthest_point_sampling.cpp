@@ -22,7 +22,9 @@ inline float sq_dist(float ax, float ay, float az, float bx, float by, float bz)
   return dx * dx + dy * dy + dz * dz;
 }
 
-std::int64_t max_buckets(std::int64_t n) { return n / kBucketTarget + 64; }
+std::int64_t max_buckets(std::int64_t n) {
+  return n / kBucketTarget + 64;
+}
 
 // Bump-carves the scratch block.
 struct Carver {

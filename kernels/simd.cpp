@@ -2,6 +2,8 @@
 
 namespace gendp::kernels {
 
-const char* simd_arch_name() { return xsimd::default_arch::name(); }
+const char* simd_arch_name() {
+  return xsimd::default_arch::name();
+}
 
 }  // namespace gendp::kernels

@@ -85,8 +85,8 @@ std::int64_t voxel_downsample_ref(const VoxelGridParams& p, PointsView in, Point
   const VoxelGridDims d = voxel_grid_dims(p);
   if (!d.valid || in.n <= 0) return 0;
   const KeyMaker km = key_maker(p, d);
-  std::uint32_t* keys = scratch;         // per compacted point
-  std::uint32_t* idx = scratch + in.n;   // compacted point -> input index
+  std::uint32_t* keys = scratch;        // per compacted point
+  std::uint32_t* idx = scratch + in.n;  // compacted point -> input index
   std::uint32_t* order = scratch + 2 * in.n;
   std::int64_t m = 0;
   for (std::int64_t i = 0; i < in.n; ++i) {

@@ -31,7 +31,9 @@ struct VoxelGridDims {
 VoxelGridDims voxel_grid_dims(const VoxelGridParams& p);
 
 // Scratch for either path, in uint32 elements.
-inline std::int64_t voxel_downsample_scratch_u32(std::int64_t n) { return 4 * n + 2048; }
+inline std::int64_t voxel_downsample_scratch_u32(std::int64_t n) {
+  return 4 * n + 2048;
+}
 
 std::int64_t voxel_downsample_ref(const VoxelGridParams& p, PointsView in, PointsSpan out,
                                   std::uint32_t* scratch);

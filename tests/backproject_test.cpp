@@ -149,8 +149,9 @@ TEST(Backproject, FixedPointWithinHalfMillimetreOutToTwoMetres) {
           // Only a point on the crop boundary (to rounding) may disagree.
           EXPECT_LT(distance_to_box_faces(all.x[i], all.y[i], all.z[i], p.workspace), 1e-5)
               << w << "x" << h << " pixel " << i << " float (" << all.x[i] << ", " << all.y[i]
-              << ", " << all.z[i] << ") valid " << int(a.valid[i]) << " fixed (" << q10mm_to_metres(q.x[i])
-              << ", " << q10mm_to_metres(q.y[i]) << ", " << q10mm_to_metres(q.z[i]) << ") valid " << int(q.valid[i]);
+              << ", " << all.z[i] << ") valid " << int(a.valid[i]) << " fixed ("
+              << q10mm_to_metres(q.x[i]) << ", " << q10mm_to_metres(q.y[i]) << ", "
+              << q10mm_to_metres(q.z[i]) << ") valid " << int(q.valid[i]);
           continue;
         }
         if (!a.valid[i]) continue;

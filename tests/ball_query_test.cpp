@@ -14,7 +14,9 @@ namespace {
 
 struct Cloud {
   explicit Cloud(std::size_t n) : x(n), y(n), z(n) {}
-  PointsView view() const { return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())}; }
+  PointsView view() const {
+    return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())};
+  }
   std::vector<float> x, y, z;
 };
 
@@ -26,7 +28,9 @@ struct FixedCloud {
       z[i] = to_ball_query_units(c.z[i]);
     }
   }
-  FixedPointsView view() const { return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())}; }
+  FixedPointsView view() const {
+    return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())};
+  }
   std::vector<std::int32_t> x, y, z;
 };
 
@@ -157,8 +161,8 @@ TEST(BallQuery, FixedAgreesWithFloatUpToQuantisation) {
   // nsample = n: every neighbour, so the two results compare as sets.
   ball_query(BallQueryParams{r, n, BallQueryPadding::kMinusOne}, pts.view(), cen.view(), a.data(),
              ca.data());
-  ball_query_fixed(BallQueryFixedParams{640, n, BallQueryPadding::kMinusOne}, fp.view(),
-                   fc.view(), b.data(), cb.data());
+  ball_query_fixed(BallQueryFixedParams{640, n, BallQueryPadding::kMinusOne}, fp.view(), fc.view(),
+                   b.data(), cb.data());
   int disagreements = 0;
   for (int c = 0; c < m; ++c) {
     std::vector<char> fa(n, 0), fb(n, 0);

@@ -14,7 +14,9 @@ namespace {
 
 struct Cloud {
   explicit Cloud(std::size_t n) : x(n), y(n), z(n) {}
-  PointsView view() const { return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())}; }
+  PointsView view() const {
+    return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())};
+  }
   std::vector<float> x, y, z;
 };
 
@@ -46,7 +48,8 @@ std::vector<std::int32_t> run_ref(const Cloud& c, std::int64_t k) {
 std::vector<std::int32_t> run_fast(const Cloud& c, std::int64_t k) {
   std::vector<std::int32_t> out(std::max<std::int64_t>(k, 1), -7);
   std::vector<std::byte> scratch(fps_scratch_bytes(static_cast<std::int64_t>(c.x.size())) + 64);
-  void* aligned = reinterpret_cast<void*>((reinterpret_cast<std::uintptr_t>(scratch.data()) + 63) & ~std::uintptr_t{63});
+  void* aligned = reinterpret_cast<void*>((reinterpret_cast<std::uintptr_t>(scratch.data()) + 63) &
+                                          ~std::uintptr_t{63});
   const auto m = fps(c.view(), k, out.data(), aligned);
   out.resize(m);
   return out;
@@ -76,7 +79,8 @@ TEST(FarthestPointSampling, BucketedPathMatchesReferenceExactly) {
         }
       }
       for (std::int64_t k : {std::int64_t{1}, std::int64_t{5}, std::int64_t{std::min(n, 512)}}) {
-        ASSERT_EQ(run_ref(c, k), run_fast(c, k)) << "n=" << n << " k=" << k << " surface=" << surface;
+        ASSERT_EQ(run_ref(c, k), run_fast(c, k))
+            << "n=" << n << " k=" << k << " surface=" << surface;
       }
     }
   }
@@ -132,7 +136,8 @@ TEST(FarthestPointSampling, NoHeapAllocation) {
   const Cloud c = surface_cloud(rng, 20000);
   std::vector<std::int32_t> out(1000);
   std::vector<std::byte> scratch(fps_scratch_bytes(20000) + 64);
-  void* aligned = reinterpret_cast<void*>((reinterpret_cast<std::uintptr_t>(scratch.data()) + 63) & ~std::uintptr_t{63});
+  void* aligned = reinterpret_cast<void*>((reinterpret_cast<std::uintptr_t>(scratch.data()) + 63) &
+                                          ~std::uintptr_t{63});
   test::AllocCounter counter;
   for (int i = 0; i < 5; ++i) fps(c.view(), 1000, out.data(), aligned);
   EXPECT_EQ(counter.allocations(), 0u);

@@ -129,15 +129,15 @@ TEST(SampleBilinear, HandComputedAlignCorners) {
     std::vector<float> out(u.size() * 2, -1.0f);
     simd ? sample_bilinear(g, 3, 3, u.data(), v.data(), 8, out.data())
          : sample_bilinear_ref(g, 3, 3, u.data(), v.data(), 8, out.data());
-    EXPECT_FLOAT_EQ(out[0], 0.0f);     // corner (0, 0)
-    EXPECT_FLOAT_EQ(out[2], 3.0f);     // corner (w-1, h-1) exactly
-    EXPECT_FLOAT_EQ(out[4], 1.5f);     // centre: mean of the four
-    EXPECT_FLOAT_EQ(out[5], 15.0f);    // second channel
-    EXPECT_FLOAT_EQ(out[6], 0.0f);     // gx = -0.5: half of cell (0, 0) = 0 -> 0
-    EXPECT_FLOAT_EQ(out[8], 0.75f);    // gx = 1.25: 0.75 of cell (1, 0) = 1, rest outside
-    EXPECT_FLOAT_EQ(out[10], 0.0f);    // fully outside
-    EXPECT_FLOAT_EQ(out[12], 0.0f);    // NaN
-    EXPECT_FLOAT_EQ(out[14], 1.0f);    // (0, 0.5): mean of 0 and 2
+    EXPECT_FLOAT_EQ(out[0], 0.0f);   // corner (0, 0)
+    EXPECT_FLOAT_EQ(out[2], 3.0f);   // corner (w-1, h-1) exactly
+    EXPECT_FLOAT_EQ(out[4], 1.5f);   // centre: mean of the four
+    EXPECT_FLOAT_EQ(out[5], 15.0f);  // second channel
+    EXPECT_FLOAT_EQ(out[6], 0.0f);   // gx = -0.5: half of cell (0, 0) = 0 -> 0
+    EXPECT_FLOAT_EQ(out[8], 0.75f);  // gx = 1.25: 0.75 of cell (1, 0) = 1, rest outside
+    EXPECT_FLOAT_EQ(out[10], 0.0f);  // fully outside
+    EXPECT_FLOAT_EQ(out[12], 0.0f);  // NaN
+    EXPECT_FLOAT_EQ(out[14], 1.0f);  // (0, 0.5): mean of 0 and 2
   }
 }
 

@@ -16,7 +16,9 @@ namespace {
 
 struct Cloud {
   explicit Cloud(std::size_t n) : x(n), y(n), z(n) {}
-  PointsView view() const { return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())}; }
+  PointsView view() const {
+    return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())};
+  }
   PointsSpan span() { return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())}; }
   std::vector<float> x, y, z;
 };
@@ -34,12 +36,12 @@ TEST(VoxelGrid, HandComputedCentroidsInKeyOrder) {
   p.bounds = Box3{{0, 0, 0}, {2, 2, 2}};
   const float nan = std::numeric_limits<float>::quiet_NaN();
   Cloud in(7);
-  const float pts[7][3] = {{0.0f, 1.2f, 0.0f},  // cell (0,1,0), key 3
-                           {0.1f, 0.1f, 0.1f},  // cell 0
-                           {1.5f, 0.0f, 0.0f},  // cell 1
+  const float pts[7][3] = {{0.0f, 1.2f, 0.0f},   // cell (0,1,0), key 3
+                           {0.1f, 0.1f, 0.1f},   // cell 0
+                           {1.5f, 0.0f, 0.0f},   // cell 1
                            {-0.1f, 0.0f, 0.0f},  // outside: dropped
-                           {0.3f, 0.5f, 0.2f},  // cell 0
-                           {nan, 0.0f, 0.0f},   // not finite: dropped
+                           {0.3f, 0.5f, 0.2f},   // cell 0
+                           {nan, 0.0f, 0.0f},    // not finite: dropped
                            {2.5f, 2.5f, 2.5f}};  // cell (2,2,2), key 26
   for (int i = 0; i < 7; ++i) {
     in.x[i] = pts[i][0];

@@ -60,7 +60,8 @@ int main() {
     p.cam_to_world.t[2] = 0.5f;
     p.workspace = Box3{{-0.75f, -0.5f, 0.0f}, {0.75f, 1.0f, 1.5f}};
     std::vector<std::uint16_t> depth(w * h);
-    for (auto& d : depth) d = static_cast<std::uint16_t>(rng.next() % 8 ? 200 + rng.next() % 1800 : 0);
+    for (auto& d : depth)
+      d = static_cast<std::uint16_t>(rng.next() % 8 ? 200 + rng.next() % 1800 : 0);
     std::vector<std::int32_t> ax(3 * w), ay(3 * h), x(w * h), y(w * h), z(w * h);
     std::vector<std::uint8_t> valid(w * h);
     const BackprojectFixedParams f = prepare_backproject_fixed(p, ax.data(), ay.data());

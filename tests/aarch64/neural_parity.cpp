@@ -9,9 +9,9 @@
 #include <cstring>
 #include <vector>
 
+#include "kernels/activations.h"
 #include "kernels/conv1d.h"
 #include "kernels/conv_transpose1d.h"
-#include "kernels/activations.h"
 #include "kernels/ddim_step.h"
 #include "kernels/ddpm_step.h"
 #include "kernels/diffusion_schedule.h"
@@ -41,7 +41,8 @@ struct Lcg {
 int failures = 0;
 
 // tol < 0: bit for bit; else max |ref - opt| <= tol * max(1, max |ref|).
-void check(const char* name, const std::vector<float>& ref, const std::vector<float>& opt, double tol) {
+void check(const char* name, const std::vector<float>& ref, const std::vector<float>& opt,
+           double tol) {
   double worst = 0, scale = 1;
   bool same = ref.size() == opt.size();
   for (std::size_t i = 0; same && i < ref.size(); ++i) {
@@ -50,13 +51,14 @@ void check(const char* name, const std::vector<float>& ref, const std::vector<fl
   }
   bool ok = same;
   if (tol < 0) {
-    ok = same && (ref.empty() || std::memcmp(ref.data(), opt.data(), ref.size() * sizeof(float)) == 0);
+    ok = same &&
+         (ref.empty() || std::memcmp(ref.data(), opt.data(), ref.size() * sizeof(float)) == 0);
   } else {
     ok = same && worst <= tol * scale;
   }
   if (!ok) ++failures;
-  std::printf("%-22s %-4s max error %.3g (scale %.3g, %s)\n", name, ok ? "ok" : "MISS", worst, scale,
-              tol < 0 ? "bit for bit" : "bounded");
+  std::printf("%-22s %-4s max error %.3g (scale %.3g, %s)\n", name, ok ? "ok" : "MISS", worst,
+              scale, tol < 0 ? "bit for bit" : "bounded");
 }
 
 }  // namespace
@@ -76,7 +78,8 @@ int main() {
   }
   {  // conv1d same (K 5), stride-2 downsample, conv-transpose upsample, linear.
     const std::size_t c = 37, l = 13;
-    const auto x = rng.vec(c * l), w = rng.vec(c * c * 5), w3 = rng.vec(c * c * 3), bias = rng.vec(c);
+    const auto x = rng.vec(c * l), w = rng.vec(c * c * 5), w3 = rng.vec(c * c * 3),
+               bias = rng.vec(c);
     const Conv1dShape same = conv1d_same_shape(c, c, l, 5);
     std::vector<float> y0(c * l), y1(c * l), s(conv1d_scratch_floats(same));
     conv1d_ref(same, x.data(), w.data(), bias.data(), y0.data());

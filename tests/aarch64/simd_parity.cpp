@@ -24,7 +24,9 @@ struct Lcg {
     return static_cast<std::uint32_t>(s >> 33);
   }
   // Exact binary fractions in [lo, lo + span).
-  float uniform(float lo, float span) { return lo + span * static_cast<float>(next() % 65536) / 65536.0f; }
+  float uniform(float lo, float span) {
+    return lo + span * static_cast<float>(next() % 65536) / 65536.0f;
+  }
 };
 
 template <class T>
@@ -42,8 +44,9 @@ int failures = 0;
 
 template <class T>
 void report(const char* name, const std::vector<T>& ref, const std::vector<T>& opt) {
-  const bool same = ref.size() == opt.size() &&
-                    (ref.empty() || std::memcmp(ref.data(), opt.data(), ref.size() * sizeof(T)) == 0);
+  const bool same =
+      ref.size() == opt.size() &&
+      (ref.empty() || std::memcmp(ref.data(), opt.data(), ref.size() * sizeof(T)) == 0);
   if (!same) ++failures;
   std::printf("%-20s %-9s ref %016llx\n", name, same ? "identical" : "DIFFERS",
               static_cast<unsigned long long>(fnv1a(ref)));
@@ -68,7 +71,8 @@ int main() {
   bp.cam_to_world.t[0] = 0.125f;
   bp.workspace = Box3{{-0.5f, -0.5f, 0.0f}, {0.5f, 0.5f, 1.5f}};
   std::vector<std::uint16_t> depth(n);
-  for (auto& d : depth) d = static_cast<std::uint16_t>(rng.next() % 6 ? 300 + rng.next() % 1200 : 0);
+  for (auto& d : depth)
+    d = static_cast<std::uint16_t>(rng.next() % 6 ? 300 + rng.next() % 1200 : 0);
 
   std::vector<float> x[2], y[2], z[2];
   std::vector<std::uint8_t> valid[2];
@@ -102,13 +106,15 @@ int main() {
   for (int k = 0; k < 2; ++k) {
     std::vector<float> u(m), v(m), zc(m), dp(m);
     const PointsView pts{px.data(), py.data(), pz.data(), m};
-    (k ? project_points : project_points_ref)(view, depth.data(), pts, {u.data(), v.data(), zc.data(), dp.data()});
+    (k ? project_points : project_points_ref)(view, depth.data(), pts,
+                                              {u.data(), v.data(), zc.data(), dp.data()});
     proj[k] = u, append(proj[k], v), append(proj[k], zc), append(proj[k], dp);
     feats[k].resize(m * C);
     // Always sample the reference projection so the two sampling paths see the same input.
     const float* su = k ? proj[0].data() : u.data();
     const float* sv = k ? proj[0].data() + m : v.data();
-    (k ? sample_bilinear : sample_bilinear_ref)(FeatureGridView{grid.data(), gh, gw, C}, w, h, su, sv, m, feats[k].data());
+    (k ? sample_bilinear : sample_bilinear_ref)(FeatureGridView{grid.data(), gh, gw, C}, w, h, su,
+                                                sv, m, feats[k].data());
   }
   report("project_points", proj[0], proj[1]);
   report("sample_bilinear", feats[0], feats[1]);
@@ -130,25 +136,31 @@ int main() {
   std::vector<std::uint32_t> vscratch(voxel_downsample_scratch_u32(nc));
   for (int k = 0; k < 2; ++k) {
     std::vector<float> ox(nc), oy(nc), oz(nc);
-    const auto kept = (k ? voxel_downsample : voxel_downsample_ref)(vp, cloud, {ox.data(), oy.data(), oz.data(), nc}, vscratch.data());
+    const auto kept = (k ? voxel_downsample : voxel_downsample_ref)(
+        vp, cloud, {ox.data(), oy.data(), oz.data(), nc}, vscratch.data());
     ox.resize(kept), oy.resize(kept), oz.resize(kept);
     vox[k] = ox, append(vox[k], oy), append(vox[k], oz);
   }
   report("voxel_downsample", vox[0], vox[1]);
 
-  std::vector<std::int32_t> pick[2] = {std::vector<std::int32_t>(512), std::vector<std::int32_t>(512)};
+  std::vector<std::int32_t> pick[2] = {std::vector<std::int32_t>(512),
+                                       std::vector<std::int32_t>(512)};
   std::vector<float> dist(nc);
   std::vector<std::byte> fscratch(fps_scratch_bytes(nc) + 64);
-  void* aligned = reinterpret_cast<void*>((reinterpret_cast<std::uintptr_t>(fscratch.data()) + 63) & ~std::uintptr_t{63});
+  void* aligned = reinterpret_cast<void*>((reinterpret_cast<std::uintptr_t>(fscratch.data()) + 63) &
+                                          ~std::uintptr_t{63});
   fps_ref(cloud, 512, pick[0].data(), dist.data());
   fps(cloud, 512, pick[1].data(), aligned);
   report("fps", pick[0], pick[1]);
 
   std::vector<float> qx(512), qy(512), qz(512);
-  for (int i = 0; i < 512; ++i) qx[i] = cx[pick[0][i]], qy[i] = cy[pick[0][i]], qz[i] = cz[pick[0][i]];
-  std::vector<std::int32_t> idx[2] = {std::vector<std::int32_t>(512 * 32), std::vector<std::int32_t>(512 * 32)};
+  for (int i = 0; i < 512; ++i)
+    qx[i] = cx[pick[0][i]], qy[i] = cy[pick[0][i]], qz[i] = cz[pick[0][i]];
+  std::vector<std::int32_t> idx[2] = {std::vector<std::int32_t>(512 * 32),
+                                      std::vector<std::int32_t>(512 * 32)};
   const BallQueryParams bq{0.04f, 32, BallQueryPadding::kMinusOne};
-  ball_query_ref(bq, cloud, PointsView{qx.data(), qy.data(), qz.data(), 512}, idx[0].data(), nullptr);
+  ball_query_ref(bq, cloud, PointsView{qx.data(), qy.data(), qz.data(), 512}, idx[0].data(),
+                 nullptr);
   ball_query(bq, cloud, PointsView{qx.data(), qy.data(), qz.data(), 512}, idx[1].data(), nullptr);
   report("ball_query", idx[0], idx[1]);
   return failures == 0 ? 0 : 1;

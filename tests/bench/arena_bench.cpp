@@ -31,7 +31,8 @@ ArenaPlan plan_front_end(const FrontEnd& c) {
   plan.scratch_array<std::uint8_t>("view_valid", pixels, 0, 1);
   plan.scratch_array<float>("fused_xyz", 3 * fused, 1, 2);
   // op 2: voxel downsample; op 3: surface filter over the voxels.
-  plan.scratch_array<std::uint32_t>("voxel_scratch", kernels::voxel_downsample_scratch_u32(fused), 2, 2);
+  plan.scratch_array<std::uint32_t>("voxel_scratch", kernels::voxel_downsample_scratch_u32(fused),
+                                    2, 2);
   plan.scratch_array<float>("voxel_xyz", 3 * fused, 2, 4);
   // op 4: FPS to the object points.
   plan.scratch("fps_scratch", kernels::fps_scratch_bytes(fused), 4, 4);
@@ -39,7 +40,8 @@ ArenaPlan plan_front_end(const FrontEnd& c) {
   // op 5: field evaluation: per view u, v, z, d and the sampled features.
   plan.scratch_array<float>("projected", 4 * static_cast<std::int64_t>(c.n_total), 5, 5);
   plan.scratch_array<float>("sampled", static_cast<std::int64_t>(c.n_total) * c.feature_dim, 5, 6);
-  plan.scratch_array<float>("fused_features", static_cast<std::int64_t>(c.n_total) * c.feature_dim, 5, 7);
+  plan.scratch_array<float>("fused_features", static_cast<std::int64_t>(c.n_total) * c.feature_dim,
+                            5, 7);
   plan.freeze();
   return plan;
 }

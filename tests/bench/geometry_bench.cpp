@@ -27,7 +27,8 @@ struct DepthScene {
     std::mt19937 rng(5);
     std::normal_distribution<float> noise(0.0f, 2.0f);
     const float target[3] = {0.0f, 0.1f, 0.1f};
-    const float eye[kViews][3] = {{-0.6f, -0.5f, 0.35f}, {0.6f, -0.5f, 0.35f}, {-0.5f, -0.4f, 0.8f}, {0.5f, -0.4f, 0.8f}};
+    const float eye[kViews][3] = {
+        {-0.6f, -0.5f, 0.35f}, {0.6f, -0.5f, 0.35f}, {-0.5f, -0.4f, 0.8f}, {0.5f, -0.4f, 0.8f}};
     for (int v = 0; v < kViews; ++v) {
       BackprojectParams p;
       p.width = kW;
@@ -60,12 +61,13 @@ struct DepthScene {
         float d[3];
         for (int a = 0; a < 3; ++a) d[a] = xc[a] * ru + yc[a] * rv + zc[a];
         // Ray (eye + t d): t is the camera depth because d's camera z is 1.
-        float t = d[2] < 0 ? -eye[v][2] / d[2] : 0.0f;  // the table
+        float t = d[2] < 0 ? -eye[v][2] / d[2] : 0.0f;                 // the table
         const float tb = d[2] < 0 ? (0.2f - eye[v][2]) / d[2] : 0.0f;  // the box top
         const float bx = eye[v][0] + tb * d[0], by = eye[v][1] + tb * d[1];
         if (tb > 0 && std::abs(bx) < 0.1f && std::abs(by - 0.1f) < 0.1f) t = tb;
         const float mm = t * 1000.0f + noise(rng);
-        depth[v * kW * kH + i] = (i % 37 == 0 || !(mm > 0) || mm > 4000) ? 0 : static_cast<std::uint16_t>(mm);
+        depth[v * kW * kH + i] =
+            (i % 37 == 0 || !(mm > 0) || mm > 4000) ? 0 : static_cast<std::uint16_t>(mm);
       }
     }
   }
@@ -80,7 +82,9 @@ const DepthScene& scene() {
 
 struct Cloud {
   explicit Cloud(std::size_t n) : x(n), y(n), z(n) {}
-  PointsView view() const { return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())}; }
+  PointsView view() const {
+    return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())};
+  }
   PointsSpan span() { return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())}; }
   std::vector<float> x, y, z;
 };
@@ -117,13 +121,17 @@ void BM_Backproject4x240x320(benchmark::State& state) {
   std::vector<std::int32_t> qx(n), qy(n), qz(n), ax(3 * kViews * kW), ay(3 * kViews * kH);
   std::vector<std::uint8_t> valid(n);
   BackprojectFixedParams f[kViews];
-  for (int v = 0; v < kViews; ++v) f[v] = prepare_backproject_fixed(s.params[v], &ax[3 * v * kW], &ay[3 * v * kH]);
+  for (int v = 0; v < kViews; ++v)
+    f[v] = prepare_backproject_fixed(s.params[v], &ax[3 * v * kW], &ay[3 * v * kH]);
   for (auto _ : state) {
     for (int v = 0; v < kViews; ++v) {
       const std::uint16_t* d = s.depth.data() + v * n;
-      if constexpr (Path == 0) backproject_ref(s.params[v], d, x.data(), y.data(), z.data(), valid.data());
-      if constexpr (Path == 1) backproject(s.params[v], d, x.data(), y.data(), z.data(), valid.data());
-      if constexpr (Path == 2) backproject_fixed(f[v], d, qx.data(), qy.data(), qz.data(), valid.data());
+      if constexpr (Path == 0)
+        backproject_ref(s.params[v], d, x.data(), y.data(), z.data(), valid.data());
+      if constexpr (Path == 1)
+        backproject(s.params[v], d, x.data(), y.data(), z.data(), valid.data());
+      if constexpr (Path == 2)
+        backproject_fixed(f[v], d, qx.data(), qy.data(), qz.data(), valid.data());
       benchmark::DoNotOptimize(valid.data());
     }
     benchmark::ClobberMemory();
@@ -136,9 +144,15 @@ void BM_Backproject4x240x320(benchmark::State& state) {
   }
   state.counters["in_workspace"] = static_cast<double>(kept) / (kViews * n);
 }
-BENCHMARK(BM_Backproject4x240x320<0>)->Name("Backproject4x240x320/ref")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Backproject4x240x320<1>)->Name("Backproject4x240x320/simd")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Backproject4x240x320<2>)->Name("Backproject4x240x320/fixed")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Backproject4x240x320<0>)
+    ->Name("Backproject4x240x320/ref")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Backproject4x240x320<1>)
+    ->Name("Backproject4x240x320/simd")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Backproject4x240x320<2>)
+    ->Name("Backproject4x240x320/fixed")
+    ->Unit(benchmark::kMicrosecond);
 
 template <bool Fast>
 void BM_Fps50000to1000(benchmark::State& state) {
@@ -146,7 +160,8 @@ void BM_Fps50000to1000(benchmark::State& state) {
   std::vector<std::int32_t> out(1000);
   std::vector<float> dist(50000);
   std::vector<std::byte> scratch(fps_scratch_bytes(50000) + 64);
-  void* aligned = reinterpret_cast<void*>((reinterpret_cast<std::uintptr_t>(scratch.data()) + 63) & ~std::uintptr_t{63});
+  void* aligned = reinterpret_cast<void*>((reinterpret_cast<std::uintptr_t>(scratch.data()) + 63) &
+                                          ~std::uintptr_t{63});
   for (auto _ : state) {
     if constexpr (Fast) {
       fps(c.view(), 1000, out.data(), aligned);
@@ -195,10 +210,18 @@ void BM_BallQuery512x32of4000(benchmark::State& state) {
     benchmark::DoNotOptimize(idx.data());
   }
 }
-BENCHMARK(BM_BallQuery512x32of4000<0>)->Name("BallQuery512x32of4000/ref")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_BallQuery512x32of4000<1>)->Name("BallQuery512x32of4000/simd")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_BallQuery512x32of4000<3>)->Name("BallQuery512x32of4000/fixed_ref")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_BallQuery512x32of4000<2>)->Name("BallQuery512x32of4000/fixed")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BallQuery512x32of4000<0>)
+    ->Name("BallQuery512x32of4000/ref")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BallQuery512x32of4000<1>)
+    ->Name("BallQuery512x32of4000/simd")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BallQuery512x32of4000<3>)
+    ->Name("BallQuery512x32of4000/fixed_ref")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BallQuery512x32of4000<2>)
+    ->Name("BallQuery512x32of4000/fixed")
+    ->Unit(benchmark::kMicrosecond);
 
 template <bool Fast>
 void BM_Voxel2mm100k(benchmark::State& state) {
@@ -234,7 +257,8 @@ void BM_ProjectSample4000x4views(benchmark::State& state) {
     const Pose& c2w = s.params[i].cam_to_world;
     for (int r = 0; r < 3; ++r) {
       for (int cc = 0; cc < 3; ++cc) views[i].world_to_cam.r[r * 3 + cc] = c2w.r[cc * 3 + r];
-      views[i].world_to_cam.t[r] = -(c2w.r[0 * 3 + r] * c2w.t[0] + c2w.r[1 * 3 + r] * c2w.t[1] + c2w.r[2 * 3 + r] * c2w.t[2]);
+      views[i].world_to_cam.t[r] = -(c2w.r[0 * 3 + r] * c2w.t[0] + c2w.r[1 * 3 + r] * c2w.t[1] +
+                                     c2w.r[2 * 3 + r] * c2w.t[2]);
     }
   }
   for (auto _ : state) {
@@ -254,13 +278,19 @@ void BM_ProjectSample4000x4views(benchmark::State& state) {
   // How many points land inside the image: the sampling cost depends on it.
   std::int64_t inside = 0;
   for (int i = 0; i < kViews; ++i) {
-    project_points(views[i], s.depth.data() + i * kW * kH, pts.view(), {u.data(), v.data(), zc.data(), dp.data()});
-    for (int p = 0; p < 4000; ++p) inside += (u[p] >= 0 && u[p] <= kW - 1 && v[p] >= 0 && v[p] <= kH - 1);
+    project_points(views[i], s.depth.data() + i * kW * kH, pts.view(),
+                   {u.data(), v.data(), zc.data(), dp.data()});
+    for (int p = 0; p < 4000; ++p)
+      inside += (u[p] >= 0 && u[p] <= kW - 1 && v[p] >= 0 && v[p] <= kH - 1);
   }
   state.counters["in_image"] = static_cast<double>(inside) / (kViews * 4000.0);
 }
-BENCHMARK(BM_ProjectSample4000x4views<false>)->Name("ProjectSample4000x4viewsC384/ref")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_ProjectSample4000x4views<true>)->Name("ProjectSample4000x4viewsC384/simd")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ProjectSample4000x4views<false>)
+    ->Name("ProjectSample4000x4viewsC384/ref")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ProjectSample4000x4views<true>)
+    ->Name("ProjectSample4000x4viewsC384/simd")
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -13,12 +13,18 @@
 
 namespace {
 std::atomic<std::uint64_t> g_allocations{0};
-inline void count() { g_allocations.fetch_add(1, std::memory_order_relaxed); }
+inline void count() {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
 }  // namespace
 
 namespace gendp::test {
-std::uint64_t total_allocations() { return g_allocations.load(std::memory_order_relaxed); }
-bool counts_malloc() { return GENDP_COUNT_MALLOC != 0; }
+std::uint64_t total_allocations() {
+  return g_allocations.load(std::memory_order_relaxed);
+}
+bool counts_malloc() {
+  return GENDP_COUNT_MALLOC != 0;
+}
 }  // namespace gendp::test
 
 #if GENDP_COUNT_MALLOC
@@ -42,7 +48,9 @@ void* realloc(void* p, std::size_t n) {
   count();
   return __libc_realloc(p, n);
 }
-void free(void* p) { __libc_free(p); }
+void free(void* p) {
+  __libc_free(p);
+}
 void* aligned_alloc(std::size_t a, std::size_t n) {
   count();
   return __libc_memalign(a, n);
@@ -60,17 +68,27 @@ int posix_memalign(void** out, std::size_t a, std::size_t n) {
 }
 }
 namespace {
-void* raw_alloc(std::size_t n) { return __libc_malloc(n ? n : 1); }
-void* raw_alloc_aligned(std::size_t n, std::size_t a) { return __libc_memalign(a, n ? n : 1); }
-void raw_free(void* p) { __libc_free(p); }
+void* raw_alloc(std::size_t n) {
+  return __libc_malloc(n ? n : 1);
+}
+void* raw_alloc_aligned(std::size_t n, std::size_t a) {
+  return __libc_memalign(a, n ? n : 1);
+}
+void raw_free(void* p) {
+  __libc_free(p);
+}
 }  // namespace
 #else
 namespace {
-void* raw_alloc(std::size_t n) { return std::malloc(n ? n : 1); }
+void* raw_alloc(std::size_t n) {
+  return std::malloc(n ? n : 1);
+}
 void* raw_alloc_aligned(std::size_t n, std::size_t a) {
   return std::aligned_alloc(a, (n + a - 1) / a * a);
 }
-void raw_free(void* p) { std::free(p); }
+void raw_free(void* p) {
+  std::free(p);
+}
 }  // namespace
 #endif
 
@@ -89,10 +107,18 @@ void* counted_new_aligned(std::size_t n, std::align_val_t a) {
 }
 }  // namespace
 
-void* operator new(std::size_t n) { return counted_new(n); }
-void* operator new[](std::size_t n) { return counted_new(n); }
-void* operator new(std::size_t n, std::align_val_t a) { return counted_new_aligned(n, a); }
-void* operator new[](std::size_t n, std::align_val_t a) { return counted_new_aligned(n, a); }
+void* operator new(std::size_t n) {
+  return counted_new(n);
+}
+void* operator new[](std::size_t n) {
+  return counted_new(n);
+}
+void* operator new(std::size_t n, std::align_val_t a) {
+  return counted_new_aligned(n, a);
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return counted_new_aligned(n, a);
+}
 void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
   count();
   return raw_alloc(n);
@@ -101,11 +127,27 @@ void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
   count();
   return raw_alloc(n);
 }
-void operator delete(void* p) noexcept { raw_free(p); }
-void operator delete[](void* p) noexcept { raw_free(p); }
-void operator delete(void* p, std::size_t) noexcept { raw_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { raw_free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { raw_free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { raw_free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { raw_free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { raw_free(p); }
+void operator delete(void* p) noexcept {
+  raw_free(p);
+}
+void operator delete[](void* p) noexcept {
+  raw_free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  raw_free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  raw_free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  raw_free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  raw_free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  raw_free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  raw_free(p);
+}
