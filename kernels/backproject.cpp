@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "kernels/simd.h"
 
@@ -21,8 +22,9 @@ inline void backproject_pixel(const BackprojectParams& p, int u, int v, std::uin
   const float* r = p.cam_to_world.r;
   const float* t = p.cam_to_world.t;
   const float zc = static_cast<float>(d) * p.depth_scale;
-  const float xc = (static_cast<float>(u) - k.cx) * zc / k.fx;
-  const float yc = (static_cast<float>(v) - k.cy) * zc / k.fy;
+  // Ray slope times depth: one division per column and per row, none per pixel.
+  const float xc = ((static_cast<float>(u) - k.cx) / k.fx) * zc;
+  const float yc = ((static_cast<float>(v) - k.cy) / k.fy) * zc;
   const float wx = r[0] * xc + r[1] * yc + r[2] * zc + t[0];
   const float wy = r[3] * xc + r[4] * yc + r[5] * zc + t[1];
   const float wz = r[6] * xc + r[7] * yc + r[8] * zc + t[2];
@@ -63,21 +65,21 @@ void backproject(const BackprojectParams& p, const std::uint16_t* depth, float* 
   alignas(64) float iota[L];
   for (int j = 0; j < L; ++j) iota[j] = static_cast<float>(j);
   const B lane = B::load_aligned(iota);
-  const B zero(0.0f), scale(p.depth_scale), cx(k.cx), cy(k.cy), fx(k.fx), fy(k.fy);
+  const B zero(0.0f), scale(p.depth_scale), cx(k.cx), fx(k.fx);
   const B lo0(box.min[0]), lo1(box.min[1]), lo2(box.min[2]);
   const B hi0(box.max[0]), hi1(box.max[1]), hi2(box.max[2]);
   alignas(64) float dbuf[L];
   for (int v = 0; v < p.height; ++v) {
     const std::int64_t row = static_cast<std::int64_t>(v) * p.width;
-    const B yrow = (B(static_cast<float>(v)) - cy);
+    const B ray_y((static_cast<float>(v) - k.cy) / k.fy);
     int u = 0;
     for (; u + L <= p.width; u += L) {
       const std::uint16_t* d = depth + row + u;
       for (int j = 0; j < L; ++j) dbuf[j] = static_cast<float>(d[j]);
       const B draw = B::load_aligned(dbuf);
       const B zc = draw * scale;
-      const B xc = div_exact((B(static_cast<float>(u)) + lane - cx) * zc, fx);
-      const B yc = div_exact(yrow * zc, fy);
+      const B xc = div_exact(B(static_cast<float>(u)) + lane - cx, fx) * zc;
+      const B yc = ray_y * zc;
       const B wx = B(r[0]) * xc + B(r[1]) * yc + B(r[2]) * zc + B(t[0]);
       const B wy = B(r[3]) * xc + B(r[4]) * yc + B(r[5]) * zc + B(t[1]);
       const B wz = B(r[6]) * xc + B(r[7]) * yc + B(r[8]) * zc + B(t[2]);
@@ -86,9 +88,11 @@ void backproject(const BackprojectParams& p, const std::uint16_t* depth, float* 
       xsimd::select(ok, wx, zero).store_unaligned(x + row + u);
       xsimd::select(ok, wy, zero).store_unaligned(y + row + u);
       xsimd::select(ok, wz, zero).store_unaligned(z + row + u);
+      // A bool is stored as the byte 0 or 1, which is exactly the mask format.
+      static_assert(sizeof(bool) == 1);
       alignas(64) bool okb[L];
       ok.store_aligned(okb);
-      for (int j = 0; j < L; ++j) valid[row + u + j] = okb[j] ? 1 : 0;
+      std::memcpy(valid + row + u, okb, L);
     }
     for (; u < p.width; ++u) {
       const std::int64_t i = row + u;

@@ -1,4 +1,5 @@
 #include "kernels/conv1d.h"
+#include "kernels/scratch_align.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -8,18 +9,7 @@
 namespace gendp::kernels {
 namespace {
 
-constexpr std::size_t kAlignFloats = 16;  // 64 bytes
-
-std::size_t round_up(std::size_t x, std::size_t m) {
-  return (x + m - 1) / m * m;
-}
-
-// First 64-byte-aligned float at or after p.
-float* align_up(float* p) {
-  const auto addr = reinterpret_cast<std::uintptr_t>(p);
-  const std::uintptr_t aligned = (addr + 63) & ~std::uintptr_t{63};
-  return p + (aligned - addr) / sizeof(float);
-}
+constexpr std::size_t kAlignFloats = kScratchAlignFloats;
 
 bool shape_valid(const Conv1dShape& s) {
   return s.kernel != 0 && s.stride != 0;

@@ -1,4 +1,5 @@
 #include "kernels/conv_transpose1d.h"
+#include "kernels/scratch_align.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -8,17 +9,7 @@
 namespace gendp::kernels {
 namespace {
 
-constexpr std::size_t kAlignFloats = 16;  // 64 bytes
-
-std::size_t round_up(std::size_t x, std::size_t m) {
-  return (x + m - 1) / m * m;
-}
-
-float* align_up(float* p) {
-  const auto addr = reinterpret_cast<std::uintptr_t>(p);
-  const std::uintptr_t aligned = (addr + 63) & ~std::uintptr_t{63};
-  return p + (aligned - addr) / sizeof(float);
-}
+constexpr std::size_t kAlignFloats = kScratchAlignFloats;
 
 bool shape_valid(const ConvTranspose1dShape& s) {
   return s.kernel != 0 && s.stride != 0;

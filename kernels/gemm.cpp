@@ -1,4 +1,5 @@
 #include "kernels/gemm.h"
+#include "kernels/scratch_align.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -29,17 +30,7 @@ constexpr std::size_t kNarrowMr = kVectorRegisters == 32 ? 24 : 12;
 constexpr std::size_t kKc = 256;
 constexpr std::size_t kMc = 144;
 constexpr std::size_t kNc = 1024;
-constexpr std::size_t kAlignFloats = 64 / sizeof(float);
-
-constexpr std::size_t round_up(std::size_t x, std::size_t m) {
-  return (x + m - 1) / m * m;
-}
-
-float* align_up(float* p) {
-  const auto addr = reinterpret_cast<std::uintptr_t>(p);
-  const std::uintptr_t aligned = (addr + 63) & ~std::uintptr_t{63};
-  return p + (aligned - addr) / sizeof(float);
-}
+constexpr std::size_t kAlignFloats = kScratchAlignFloats;
 
 struct Tile {
   std::size_t mr, nv;

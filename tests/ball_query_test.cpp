@@ -1,4 +1,5 @@
 #include "kernels/ball_query.h"
+#include "tests/support/test_data.h"
 
 #include <gtest/gtest.h>
 
@@ -12,13 +13,7 @@
 namespace gendp::kernels {
 namespace {
 
-struct Cloud {
-  explicit Cloud(std::size_t n) : x(n), y(n), z(n) {}
-  PointsView view() const {
-    return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())};
-  }
-  std::vector<float> x, y, z;
-};
+using test::Cloud;
 
 struct FixedCloud {
   explicit FixedCloud(const Cloud& c) : x(c.x.size()), y(c.x.size()), z(c.x.size()) {

@@ -7,22 +7,13 @@
 #include <vector>
 
 #include "tests/support/alloc_counter.h"
+#include "tests/support/test_data.h"
 
 namespace gendp::kernels {
 namespace {
 
-std::vector<float> random_vector(std::size_t n, std::mt19937& rng) {
-  std::uniform_real_distribution<float> dist(-1.0f, 1.0f);
-  std::vector<float> v(n);
-  for (auto& x : v) x = dist(rng);
-  return v;
-}
-
-std::vector<float> abs_of(const std::vector<float>& v) {
-  std::vector<float> a(v.size());
-  for (std::size_t i = 0; i < v.size(); ++i) a[i] = std::fabs(v[i]);
-  return a;
-}
+using test::abs_of;
+using test::random_vector;
 
 // conv1d and conv1d_ref each sum Cin·K products plus the bias in float, in different orders:
 // both are within γ_{CinK+1}·(Σ|w x| + |b|) of the exact value, so they differ by at most

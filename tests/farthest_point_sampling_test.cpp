@@ -1,4 +1,5 @@
 #include "kernels/farthest_point_sampling.h"
+#include "tests/support/test_data.h"
 
 #include <gtest/gtest.h>
 
@@ -12,13 +13,7 @@
 namespace gendp::kernels {
 namespace {
 
-struct Cloud {
-  explicit Cloud(std::size_t n) : x(n), y(n), z(n) {}
-  PointsView view() const {
-    return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())};
-  }
-  std::vector<float> x, y, z;
-};
+using test::Cloud;
 
 // Points on the surfaces of a few boxes, like a cropped tabletop scene.
 Cloud surface_cloud(std::mt19937& rng, int n) {
@@ -47,9 +42,8 @@ std::vector<std::int32_t> run_ref(const Cloud& c, std::int64_t k) {
 
 std::vector<std::int32_t> run_fast(const Cloud& c, std::int64_t k) {
   std::vector<std::int32_t> out(std::max<std::int64_t>(k, 1), -7);
-  std::vector<std::byte> scratch(fps_scratch_bytes(static_cast<std::int64_t>(c.x.size())) + 64);
-  void* aligned = reinterpret_cast<void*>((reinterpret_cast<std::uintptr_t>(scratch.data()) + 63) &
-                                          ~std::uintptr_t{63});
+  test::AlignedScratch scratch(fps_scratch_bytes(static_cast<std::int64_t>(c.x.size())));
+  void* aligned = scratch.get();
   const auto m = fps(c.view(), k, out.data(), aligned);
   out.resize(m);
   return out;
@@ -135,9 +129,8 @@ TEST(FarthestPointSampling, NoHeapAllocation) {
   std::mt19937 rng(33);
   const Cloud c = surface_cloud(rng, 20000);
   std::vector<std::int32_t> out(1000);
-  std::vector<std::byte> scratch(fps_scratch_bytes(20000) + 64);
-  void* aligned = reinterpret_cast<void*>((reinterpret_cast<std::uintptr_t>(scratch.data()) + 63) &
-                                          ~std::uintptr_t{63});
+  test::AlignedScratch scratch(fps_scratch_bytes(20000));
+  void* aligned = scratch.get();
   test::AllocCounter counter;
   for (int i = 0; i < 5; ++i) fps(c.view(), 1000, out.data(), aligned);
   EXPECT_EQ(counter.allocations(), 0u);

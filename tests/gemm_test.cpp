@@ -9,22 +9,13 @@
 #include <vector>
 
 #include "tests/support/alloc_counter.h"
+#include "tests/support/test_data.h"
 
 namespace gendp::kernels {
 namespace {
 
-std::vector<float> random_vector(std::size_t n, std::mt19937& rng) {
-  std::uniform_real_distribution<float> dist(-1.0f, 1.0f);
-  std::vector<float> v(n);
-  for (auto& x : v) x = dist(rng);
-  return v;
-}
-
-std::vector<float> abs_of(const std::vector<float>& v) {
-  std::vector<float> a(v.size());
-  for (std::size_t i = 0; i < v.size(); ++i) a[i] = std::fabs(v[i]);
-  return a;
-}
+using test::abs_of;
+using test::random_vector;
 
 // Both sides compute c_ij = Σ_p a_ip b_pj (+ beta c_ij) in float in different orders; each
 // is within γ_{k+1}·(Σ_p |a_ip b_pj| + |beta c_ij|) of the exact value (Higham, γ_n ≈ n·2^-24),

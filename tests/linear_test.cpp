@@ -7,22 +7,13 @@
 #include <vector>
 
 #include "tests/support/alloc_counter.h"
+#include "tests/support/test_data.h"
 
 namespace gendp::kernels {
 namespace {
 
-std::vector<float> random_vector(std::size_t n, std::mt19937& rng) {
-  std::uniform_real_distribution<float> dist(-1.0f, 1.0f);
-  std::vector<float> v(n);
-  for (auto& x : v) x = dist(rng);
-  return v;
-}
-
-std::vector<float> abs_of(const std::vector<float>& v) {
-  std::vector<float> a(v.size());
-  for (std::size_t i = 0; i < v.size(); ++i) a[i] = std::fabs(v[i]);
-  return a;
-}
+using test::abs_of;
+using test::random_vector;
 
 // Same argument as the GEMM test: two float sums of `in` products plus the bias in
 // different orders differ by at most 2·γ_{in+1}·(Σ|x w| + |b|), evaluated per output.

@@ -1,4 +1,5 @@
 #include "kernels/voxel_grid.h"
+#include "tests/support/test_data.h"
 
 #include <gtest/gtest.h>
 
@@ -14,14 +15,7 @@
 namespace gendp::kernels {
 namespace {
 
-struct Cloud {
-  explicit Cloud(std::size_t n) : x(n), y(n), z(n) {}
-  PointsView view() const {
-    return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())};
-  }
-  PointsSpan span() { return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())}; }
-  std::vector<float> x, y, z;
-};
+using test::Cloud;
 
 VoxelGridParams hang_mug_grid() {
   VoxelGridParams p;

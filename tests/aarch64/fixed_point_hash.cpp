@@ -8,30 +8,15 @@
 
 #include "kernels/backproject.h"
 #include "kernels/ball_query.h"
+#include "tests/aarch64/check_support.h"
 
 namespace {
+using namespace gendp;
 using namespace gendp::kernels;
 
-// A fixed integer generator (the standard library's distributions differ across
-// implementations; this does not).
-struct Lcg {
-  std::uint64_t s;
-  std::uint32_t next() {
-    s = s * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<std::uint32_t>(s >> 33);
-  }
-};
+using check::Lcg;
 
-template <class T>
-std::uint64_t fnv1a(const std::vector<T>& v) {
-  std::uint64_t h = 1469598103934665603ull;
-  const auto* p = reinterpret_cast<const unsigned char*>(v.data());
-  for (std::size_t i = 0; i < v.size() * sizeof(T); ++i) {
-    h ^= p[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
+using check::fnv1a;
 
 template <class T>
 void print(const char* name, const std::vector<T>& v) {

@@ -21,28 +21,19 @@
 #include "kernels/norm.h"
 #include "kernels/philox.h"
 #include "kernels/sinusoidal_embedding.h"
+#include "tests/aarch64/check_support.h"
 
 namespace {
+using namespace gendp;
 using namespace gendp::kernels;
 
-struct Lcg {
-  std::uint64_t s;
-  float uniform() {  // exact binary fractions in [-1, 1)
-    s = s * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<float>(static_cast<std::int32_t>(s >> 48) - 32768) / 32768.0f;
-  }
-  std::vector<float> vec(std::size_t n) {
-    std::vector<float> v(n);
-    for (auto& x : v) x = uniform();
-    return v;
-  }
-};
+using check::Lcg;
 
 int failures = 0;
 
 // tol < 0: bit for bit; else max |ref - opt| <= tol * max(1, max |ref|).
-void check(const char* name, const std::vector<float>& ref, const std::vector<float>& opt,
-           double tol) {
+void expect_close(const char* name, const std::vector<float>& ref, const std::vector<float>& opt,
+                  double tol) {
   double worst = 0, scale = 1;
   bool same = ref.size() == opt.size();
   for (std::size_t i = 0; same && i < ref.size(); ++i) {
@@ -74,7 +65,7 @@ int main() {
     g.c = c1.data();
     std::vector<float> scratch(gemm_scratch_floats(m, n, k));
     gemm(g, scratch);
-    check("gemm 67x45x131", c0, c1, 1e-5);
+    expect_close("gemm 67x45x131", c0, c1, 1e-5);
   }
   {  // conv1d same (K 5), stride-2 downsample, conv-transpose upsample, linear.
     const std::size_t c = 37, l = 13;
@@ -84,24 +75,24 @@ int main() {
     std::vector<float> y0(c * l), y1(c * l), s(conv1d_scratch_floats(same));
     conv1d_ref(same, x.data(), w.data(), bias.data(), y0.data());
     conv1d(same, x.data(), w.data(), bias.data(), y1.data(), s);
-    check("conv1d same k5", y0, y1, 1e-5);
+    expect_close("conv1d same k5", y0, y1, 1e-5);
     const Conv1dShape down = conv1d_downsample_shape(c, l);
     const std::size_t lo = conv1d_out_length(down);
     std::vector<float> d0(c * lo), d1(c * lo), ds(conv1d_scratch_floats(down));
     conv1d_ref(down, x.data(), w3.data(), bias.data(), d0.data());
     conv1d(down, x.data(), w3.data(), bias.data(), d1.data(), ds);
-    check("conv1d stride 2", d0, d1, 1e-5);
+    expect_close("conv1d stride 2", d0, d1, 1e-5);
     const auto wt = rng.vec(c * c * 4);
     const ConvTranspose1dShape up = conv_transpose1d_upsample_shape(c, l);
     std::vector<float> u0(c * 2 * l), u1(c * 2 * l), us(conv_transpose1d_scratch_floats(up));
     conv_transpose1d_ref(up, x.data(), wt.data(), bias.data(), u0.data());
     conv_transpose1d(up, x.data(), wt.data(), bias.data(), u1.data(), us);
-    check("conv_transpose1d", u0, u1, 1e-5);
+    expect_close("conv_transpose1d", u0, u1, 1e-5);
     const auto wl = rng.vec(29 * c);
     std::vector<float> l0(l * 29), l1(l * 29), ls(linear_scratch_floats(l, c, 29));
     linear_ref(l, c, 29, x.data(), wl.data(), bias.data(), l0.data());
     linear(l, c, 29, x.data(), wl.data(), bias.data(), l1.data(), ls);
-    check("linear", l0, l1, 1e-5);
+    expect_close("linear", l0, l1, 1e-5);
   }
   {  // Norms and activations.
     const std::size_t c = 24, l = 19;
@@ -109,33 +100,33 @@ int main() {
     std::vector<float> a(c * l), b(c * l);
     group_norm_ref(8, c, l, x.data(), gamma.data(), beta.data(), a.data());
     group_norm(8, c, l, x.data(), gamma.data(), beta.data(), b.data());
-    check("group_norm", a, b, 2e-6);
+    expect_close("group_norm", a, b, 2e-6);
     const auto g2 = rng.vec(l), b2 = rng.vec(l);
     layer_norm_ref(c, l, x.data(), g2.data(), b2.data(), a.data());
     layer_norm(c, l, x.data(), g2.data(), b2.data(), b.data());
-    check("layer_norm", a, b, 2e-6);
+    expect_close("layer_norm", a, b, 2e-6);
     std::vector<float> big = rng.vec(c * l);
     for (auto& v : big) v *= 12.0f;
     mish_ref(big.data(), a.data(), a.size());
     mish(big.data(), b.data(), b.size());
-    check("mish", a, b, 1e-6);
+    expect_close("mish", a, b, 1e-6);
     gelu_ref(big.data(), a.data(), a.size());
     gelu(big.data(), b.data(), b.size());
-    check("gelu", a, b, 1e-6);
+    expect_close("gelu", a, b, 1e-6);
     relu_ref(big.data(), a.data(), a.size());
     relu(big.data(), b.data(), b.size());
-    check("relu", a, b, -1);
+    expect_close("relu", a, b, -1);
     softmax_rows_ref(c, l, big.data(), a.data());
     softmax_rows(c, l, big.data(), b.data());
-    check("softmax_rows", a, b, 2e-6);
+    expect_close("softmax_rows", a, b, 2e-6);
     std::vector<float> m0(c * 3), m1(c * 3);
     group_max_ref(c, 3, 6, big.data(), m0.data());
     group_max(c, 3, 6, big.data(), m1.data());
-    check("group_max", m0, m1, -1);
+    expect_close("group_max", m0, m1, -1);
     std::vector<float> t = {0.0f, 1.0f, 17.0f, 99.0f}, e0(4 * 128), e1(4 * 128);
     sinusoidal_embedding_ref(t.data(), 4, 128, e0.data());
     sinusoidal_embedding(t.data(), 4, 128, e1.data());
-    check("sinusoidal_embedding", e0, e1, 1e-5);
+    expect_close("sinusoidal_embedding", e0, e1, 1e-5);
   }
   {  // Diffusion steps on the 100-step cosine schedule and Philox normals.
     std::vector<double> betas(100), alphas(100), cumprod(100);
@@ -146,15 +137,15 @@ int main() {
     DdpmStepPlan dp;
     if (!make_ddpm_step_plan(cumprod, 57, 56, DdpmOptions{}, dp)) return 2;
     if (!ddpm_step_ref(dp, eps, xt, z, a) || !ddpm_step(dp, eps, xt, z, b)) return 2;
-    check("ddpm_step", a, b, -1);
+    expect_close("ddpm_step", a, b, -1);
     DdimStepPlan ip;
     if (!make_ddim_step_plan(cumprod, 90, 80, DdimOptions{}, ip)) return 2;
     if (!ddim_step_ref(ip, eps, xt, a) || !ddim_step(ip, eps, xt, b)) return 2;
-    check("ddim_step", a, b, -1);
+    expect_close("ddim_step", a, b, -1);
     std::vector<float> p0(1001), p1(1001);
     philox_normal_ref(42, 7, 3, p0);
     philox_normal(42, 7, 3, p1);
-    check("philox_normal", p0, p1, -1);
+    expect_close("philox_normal", p0, p1, -1);
   }
   return failures == 0 ? 0 : 1;
 }

@@ -13,32 +13,15 @@
 #include "kernels/farthest_point_sampling.h"
 #include "kernels/project_points.h"
 #include "kernels/voxel_grid.h"
+#include "tests/aarch64/check_support.h"
 
 namespace {
+using namespace gendp;
 using namespace gendp::kernels;
 
-struct Lcg {
-  std::uint64_t s;
-  std::uint32_t next() {
-    s = s * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<std::uint32_t>(s >> 33);
-  }
-  // Exact binary fractions in [lo, lo + span).
-  float uniform(float lo, float span) {
-    return lo + span * static_cast<float>(next() % 65536) / 65536.0f;
-  }
-};
+using check::Lcg;
 
-template <class T>
-std::uint64_t fnv1a(const std::vector<T>& v) {
-  std::uint64_t h = 1469598103934665603ull;
-  const auto* p = reinterpret_cast<const unsigned char*>(v.data());
-  for (std::size_t i = 0; i < v.size() * sizeof(T); ++i) {
-    h ^= p[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
+using check::fnv1a;
 
 int failures = 0;
 

@@ -137,16 +137,16 @@ void run_gemm(benchmark::State& state, std::size_t m, std::size_t n, std::size_t
 }
 
 void BM_Gemm(benchmark::State& state) {
-  const auto n = static_cast<std::size_t>(state.range(0));
+  constexpr std::size_t n = 256;
   run_gemm(state, n, n, n, false, false, false);
 }
-BENCHMARK(BM_Gemm)->Arg(256);
+BENCHMARK(BM_Gemm)->Name("Gemm256/opt");
 
 void BM_GemmRef(benchmark::State& state) {
-  const auto n = static_cast<std::size_t>(state.range(0));
+  constexpr std::size_t n = 256;
   run_gemm(state, n, n, n, false, false, true);
 }
-BENCHMARK(BM_GemmRef)->Arg(256);
+BENCHMARK(BM_GemmRef)->Name("Gemm256/ref");
 
 // Runtime shapes: conv1d C=256 L=16 K=5 (dot path), conv-transpose C=256 L=8 (A in place),
 // Linear 1×256 -> 1024 (dot strip), ViT qkv 257×384 -> 1152 (packed, transposed B).

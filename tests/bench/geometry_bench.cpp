@@ -13,6 +13,7 @@
 #include "kernels/farthest_point_sampling.h"
 #include "kernels/project_points.h"
 #include "kernels/voxel_grid.h"
+#include "tests/support/test_data.h"
 
 namespace {
 using namespace gendp::kernels;
@@ -80,14 +81,7 @@ const DepthScene& scene() {
   return s;
 }
 
-struct Cloud {
-  explicit Cloud(std::size_t n) : x(n), y(n), z(n) {}
-  PointsView view() const {
-    return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())};
-  }
-  PointsSpan span() { return {x.data(), y.data(), z.data(), static_cast<std::int64_t>(x.size())}; }
-  std::vector<float> x, y, z;
-};
+using gendp::test::Cloud;
 
 // Points on the surfaces of a few objects on a table, inside the hang-mug workspace.
 Cloud surface_cloud(int n, unsigned seed) {
@@ -159,9 +153,8 @@ void BM_Fps50000to1000(benchmark::State& state) {
   const Cloud c = surface_cloud(50000, 7);
   std::vector<std::int32_t> out(1000);
   std::vector<float> dist(50000);
-  std::vector<std::byte> scratch(fps_scratch_bytes(50000) + 64);
-  void* aligned = reinterpret_cast<void*>((reinterpret_cast<std::uintptr_t>(scratch.data()) + 63) &
-                                          ~std::uintptr_t{63});
+  gendp::test::AlignedScratch scratch(fps_scratch_bytes(50000));
+  void* aligned = scratch.get();
   for (auto _ : state) {
     if constexpr (Fast) {
       fps(c.view(), 1000, out.data(), aligned);

@@ -20,7 +20,7 @@ TIME_TARGETS = [
 ]
 # (benchmark, counter, minimum)
 COUNTER_TARGETS = [
-    ("Gemm256/opt", "fraction_of_peak", 0.5),
+    ("Gemm256/opt", "peak_fraction", 0.5),
 ]
 
 
@@ -40,6 +40,19 @@ def load(folder):
             key = b.get("run_name", b["name"])
             runs[key] = b
     return runs, contexts, commands
+
+
+def reference_of(key, runs):
+    """The benchmark that is `key` with one path component replaced by 'ref', if any
+    (Case/simd -> Case/ref, Case/simd/320 -> Case/ref/320)."""
+    parts = key.split("/")
+    for i, part in enumerate(parts):
+        if part == "ref":
+            return None
+        candidate = "/".join(parts[:i] + ["ref"] + parts[i + 1:])
+        if candidate in runs:
+            return runs[candidate]
+    return None
 
 
 def ms(b):
@@ -77,9 +90,10 @@ def main(folder):
             "family_index", "per_family_instance_index", "aggregate_unit"}
     for key in sorted(runs):
         b = runs[key]
-        case, _, path = key.rpartition("/")
-        ref = runs.get(case + "/ref") if case else None
-        speed = f"{ms(ref) / ms(b):.2f}x" if ref is not None and path != "ref" else ""
+        speed = ""
+        ref = reference_of(key, runs)
+        if ref is not None:
+            speed = f"{ms(ref) / ms(b):.2f}x"
         counters = ", ".join(f"{k}={v:.4g}" for k, v in b.items()
                              if k not in skip and isinstance(v, (int, float)))
         out.append(f"| {key} | {ms(b):.4f} ms | {speed} | {counters} |")
