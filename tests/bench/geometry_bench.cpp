@@ -210,10 +210,10 @@ BENCHMARK(BM_BallQuery512x32of4000<1>)
     ->Name("BallQuery512x32of4000/simd")
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BallQuery512x32of4000<3>)
-    ->Name("BallQuery512x32of4000/fixed_ref")
+    ->Name("BallQueryFixed512x32of4000/ref")
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BallQuery512x32of4000<2>)
-    ->Name("BallQuery512x32of4000/fixed")
+    ->Name("BallQueryFixed512x32of4000/simd")
     ->Unit(benchmark::kMicrosecond);
 
 template <bool Fast>

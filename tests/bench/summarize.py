@@ -83,7 +83,7 @@ def main(folder):
             out.append(f"| {bench} {counter} | {v:.3f} | >= {minimum} | {'PASS' if v >= minimum else 'MISS'} |")
         else:
             out.append(f"| {bench} {counter} | not run | >= {minimum} | MISS |")
-    out += ["", "## Every benchmark", "", "| benchmark | median | speed-up over ref | counters |",
+    out += ["", "## Every benchmark", "", "| benchmark | median (wall) | speed-up over ref | counters |",
             "|---|---|---|---|"]
     skip = {"name", "run_name", "run_type", "repetitions", "repetition_index", "threads",
             "iterations", "real_time", "cpu_time", "time_unit", "aggregate_name",
@@ -96,7 +96,7 @@ def main(folder):
             speed = f"{ms(ref) / ms(b):.2f}x"
         counters = ", ".join(f"{k}={v:.4g}" for k, v in b.items()
                              if k not in skip and isinstance(v, (int, float)))
-        out.append(f"| {key} | {ms(b):.4f} ms | {speed} | {counters} |")
+        out.append(f"| {key} | {ms(b) * 1e3:.4g} us | {speed} | {counters} |")
     text = "\n".join(out) + "\n"
     with open(os.path.join(folder, "SUMMARY.md"), "w") as f:
         f.write(text)

@@ -1,0 +1,1 @@
+build/bench/diffusion_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_out=results/bench/diffusion_bench.json --benchmark_out_format=json
