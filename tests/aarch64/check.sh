@@ -14,7 +14,7 @@ ln -sfn /usr/include/xsimd "$out/include/xsimd"
 kernels=("$root/kernels/backproject.cpp" "$root/kernels/ball_query.cpp")
 geometry=("$root/kernels/project_points.cpp" "$root/kernels/bilinear_sample.cpp"
           "$root/kernels/voxel_grid.cpp" "$root/kernels/farthest_point_sampling.cpp")
-flags=(-std=c++20 -O2 -ffp-contract=off -Wall -Wextra -I "$root" -I "$out/include")
+flags=(-std=c++20 -O2 -ffp-contract=off -Wall -Wextra -Wpedantic -I "$root" -isystem "$out/include")
 
 build() {  # name, sources...
   local name=$1
