@@ -1,4 +1,5 @@
 #include "kernels/ddim_step.h"
+#include "kernels/sample_clip.h"
 
 #include <cmath>
 #include <cstddef>
@@ -8,19 +9,11 @@
 namespace gendp::kernels {
 namespace {
 
-inline float clip_ref(float v, float r) {
-  return v > r ? r : (v < -r ? -r : v);
-}
-
-inline FloatBatch clip_simd(FloatBatch v, FloatBatch r, FloatBatch neg_r) {
-  return xsimd::select(v > r, r, xsimd::select(v < neg_r, neg_r, v));
-}
-
 // One element, in the documented order. Shared by the reference and the SIMD tail.
 inline float step_one(const DdimStepPlan& p, float e, float x) {
   const float a = p.sqrt_one_minus_alpha_bar * e;
   float x0 = (x - a) * p.inv_sqrt_alpha_bar;
-  if (p.clip_sample) x0 = clip_ref(x0, p.clip_range);
+  if (p.clip_sample) x0 = clip_sample_ref(x0, p.clip_range);
   return p.x0_coeff * x0 + p.eps_coeff * e;
 }
 
@@ -69,7 +62,7 @@ bool ddim_step(const DdimStepPlan& plan, std::span<const float> eps, std::span<c
     const FloatBatch x = FloatBatch::load_unaligned(x_t.data() + i);
     const FloatBatch a = s1 * e;
     FloatBatch x0 = (x - a) * is;
-    if (plan.clip_sample) x0 = clip_simd(x0, r, neg_r);
+    if (plan.clip_sample) x0 = clip_sample_simd(x0, r, neg_r);
     const FloatBatch res = c0 * x0 + ce * e;
     res.store_unaligned(out.data() + i);
   }

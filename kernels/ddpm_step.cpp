@@ -1,4 +1,5 @@
 #include "kernels/ddpm_step.h"
+#include "kernels/sample_clip.h"
 
 #include <cmath>
 #include <cstddef>
@@ -7,14 +8,6 @@
 
 namespace gendp::kernels {
 namespace {
-
-inline float clip_ref(float v, float r) {
-  return v > r ? r : (v < -r ? -r : v);
-}
-
-inline FloatBatch clip_simd(FloatBatch v, FloatBatch r, FloatBatch neg_r) {
-  return xsimd::select(v > r, r, xsimd::select(v < neg_r, neg_r, v));
-}
 
 bool sizes_ok(const DdpmStepPlan& p, std::span<const float> eps, std::span<const float> x_t,
               std::span<const float> z, std::span<float> out) {
@@ -26,7 +19,7 @@ bool sizes_ok(const DdpmStepPlan& p, std::span<const float> eps, std::span<const
 inline float step_one(const DdpmStepPlan& p, float e, float x, const float* z) {
   const float a = p.sqrt_one_minus_alpha_bar * e;
   float x0 = (x - a) * p.inv_sqrt_alpha_bar;
-  if (p.clip_sample) x0 = clip_ref(x0, p.clip_range);
+  if (p.clip_sample) x0 = clip_sample_ref(x0, p.clip_range);
   float r = p.x0_coeff * x0 + p.sample_coeff * x;
   if (p.add_noise) r = r + p.noise_std * *z;
   return r;
@@ -87,7 +80,7 @@ bool ddpm_step(const DdpmStepPlan& plan, std::span<const float> eps, std::span<c
     const FloatBatch x = FloatBatch::load_unaligned(x_t.data() + i);
     const FloatBatch a = s1 * e;
     FloatBatch x0 = (x - a) * is;
-    if (plan.clip_sample) x0 = clip_simd(x0, r, neg_r);
+    if (plan.clip_sample) x0 = clip_sample_simd(x0, r, neg_r);
     FloatBatch res = c0 * x0 + c1 * x;
     if (plan.add_noise) res = res + cs * FloatBatch::load_unaligned(z.data() + i);
     res.store_unaligned(out.data() + i);

@@ -11,34 +11,14 @@
 
 #include "kernels/diffusion_schedule.h"
 #include "tests/support/alloc_counter.h"
+#include "tests/support/diffusion_test_data.h"
 
 namespace gendp::kernels {
 namespace {
 
-constexpr int kT = 100;
-
-// Closed-form cosine alpha_bar products, in double, independent of the kernel.
-std::vector<double> test_alphas_cumprod() {
-  auto ab = [](double t) {
-    const double c = std::cos((t + 0.008) / 1.008 * std::numbers::pi / 2.0);
-    return c * c;
-  };
-  std::vector<double> out(kT);
-  double prod = 1.0;
-  for (int i = 0; i < kT; ++i) {
-    double beta = 1.0 - ab((i + 1.0) / kT) / ab(i / static_cast<double>(kT));
-    if (beta > 0.999) beta = 0.999;
-    prod *= 1.0 - beta;
-    out[i] = prod;
-  }
-  return out;
-}
-
-std::vector<double> kernel_alphas_cumprod() {
-  std::vector<double> b(kT), a(kT), c(kT);
-  EXPECT_TRUE(make_schedule({}, b, a, c));
-  return c;
-}
+constexpr int kT = test::kScheduleSteps;
+const auto test_alphas_cumprod = test::closed_form_alphas_cumprod;
+using test::kernel_alphas_cumprod;
 
 // diffusers' DDPMScheduler.step for one element, written out by hand in double.
 double ddpm_expected(const std::vector<double>& ab, int t, int prev_t, double eps, double x,
