@@ -193,6 +193,9 @@ class Parser {
       return v;
     }
     for (;;) {
+      if (v.items.size() == kJsonMaxArrayItems) {
+        fail(pos_, "array longer than " + std::to_string(kJsonMaxArrayItems) + " elements");
+      }
       v.items.push_back(parse_value(depth));
       skip_whitespace();
       if (pos_ < text_.size() && text_[pos_] == ',') {

@@ -4,8 +4,8 @@
 // non-negative integers that fit in uint64 (no sign, fraction, exponent or leading zero).
 // Everything else -- true/false/null, negative or fractional numbers, duplicate keys in an
 // object, raw control characters or invalid UTF-8 in strings, lone surrogates, trailing
-// commas, nesting deeper than kJsonMaxDepth, anything but whitespace after the top-level
-// value -- is rejected with an InitError:
+// commas, nesting deeper than kJsonMaxDepth, arrays longer than kJsonMaxArrayItems, anything but
+// whitespace after the top-level value -- is rejected with an InitError:
 //
 //   "<context>: header byte <i> (file byte <i + file_offset>): <what>"
 //
@@ -20,6 +20,9 @@
 namespace gendp {
 
 inline constexpr int kJsonMaxDepth = 16;
+// Arrays in these headers are shapes and offset pairs; the cap keeps a hostile header from
+// turning a few bytes per element into a large tree.
+inline constexpr std::size_t kJsonMaxArrayItems = 64;
 
 struct JsonMember;
 

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <memory>
 
+#include <sys/stat.h>
+
 #include "core/init_error.h"
 #include "core/json_subset.h"
 #include "kernels/half_float.h"
@@ -110,6 +112,10 @@ using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 FilePtr open_for_read(const std::string& path, std::uint64_t& size) {
   FilePtr f(std::fopen(path.c_str(), "rb"));
   if (!f) throw InitError(prefix(path) + "cannot open: " + std::strerror(errno));
+  struct stat st {};
+  if (fstat(fileno(f.get()), &st) != 0 || !S_ISREG(st.st_mode)) {
+    throw InitError(prefix(path) + "is not a regular file");
+  }
   if (std::fseek(f.get(), 0, SEEK_END) != 0) {
     throw InitError(prefix(path) + "cannot seek: " + std::strerror(errno));
   }

@@ -295,9 +295,16 @@ TEST(Safetensors, RejectsBadLengthField) {
   expect_init_error([&] { SafetensorsFile::read(path, small); }, {path, "storage holds 4 B"});
   std::remove(path.c_str());
   expect_init_error([&] { SafetensorsFile::read(path); }, {path, "cannot open"});
+  expect_init_error([&] { SafetensorsFile::read(::testing::TempDir()); },
+                    {"is not a regular file"});
 }
 
 TEST(Safetensors, RejectsMalformedJson) {
+  const auto ones = [](int n) {
+    std::string a = "[";
+    for (int i = 0; i < n; ++i) a += i ? ",1" : "1";
+    return a + "]";
+  };
   struct Case {
     std::string header;
     std::string part;
@@ -328,6 +335,7 @@ TEST(Safetensors, RejectsMalformedJson) {
       {"{\"__metadata__\":{\"k\":01}}", "leading zero"},
       {"{\"__metadata__\":{\"k\":18446744073709551616}}", "does not fit in 64 bits"},
       {"{\"a\":" + std::string(40, '[') + std::string(40, ']') + "}", "nesting deeper than 16"},
+      {"{\"a\":{\"shape\":" + ones(65) + "}}", "array longer than 64 elements"},
       {"{\"a\":{},\"a\":{}}",
        "header byte 8 (file byte 16): duplicate key \"a\" (first at header byte 1)"},
   };
