@@ -37,8 +37,9 @@
 //     row) + D (one output row before the projection); it works one query row at a time.
 //   * attention (optimised) needs attention_scratch_floats(T, D, H): the qkv buffer
 //     (3·T·D), one head's score matrix (T·T), the largest GEMM packing need of its four
-//     GEMMs (gemm_scratch_floats, see gemm.h; 0 for T <= kGemmDotMaxSmallDim except the
-//     P·v product) and 64-byte alignment slack. The heads are processed one at a time; each
+//     GEMMs (gemm_scratch_floats, see gemm.h: the three A·B^T products take the unpacked
+//     dot path, needing none, for T <= kGemmDotMaxSmallDim; P·v is always packed) and
+//     64-byte alignment slack. The heads are processed one at a time; each
 //     head's output o_h overwrites its own (already consumed) q_h columns in the qkv buffer,
 //     so no separate T × D buffer is needed.
 //
