@@ -124,6 +124,9 @@ TEST(HalfFloat, OptimisedDecodersAreBitIdenticalForEveryPattern) {
   f16_to_f32_ref(all.data(), ref.data(), all.size());
   f16_to_f32(all.data(), opt.data(), all.size());
   for (std::size_t i = 0; i < all.size(); ++i) ASSERT_EQ(bits(ref[i]), bits(opt[i])) << i;
+  // One at a time: the tail loop (the whole path where F16C is not built in).
+  for (std::size_t i = 0; i < all.size(); ++i) f16_to_f32(&all[i], &opt[i], 1);
+  for (std::size_t i = 0; i < all.size(); ++i) ASSERT_EQ(bits(ref[i]), bits(opt[i])) << i;
   bf16_to_f32_ref(all.data(), ref.data(), all.size());
   bf16_to_f32(all.data(), opt.data(), all.size());
   for (std::size_t i = 0; i < all.size(); ++i) ASSERT_EQ(bits(ref[i]), bits(opt[i])) << i;
