@@ -27,7 +27,7 @@ build fixed_point_hash "$root/tests/aarch64/fixed_point_hash.cpp" "${kernels[@]}
 build simd_parity "$root/tests/aarch64/simd_parity.cpp" "${kernels[@]}" "${geometry[@]}"
 neural=()
 for k in gemm conv1d conv_transpose1d norm activations linear group_max sinusoidal_embedding \
-         diffusion_schedule ddpm_step ddim_step philox; do
+         attention half_float diffusion_schedule ddpm_step ddim_step philox; do
   neural+=("$root/kernels/$k.cpp")
 done
 build neural_parity "$root/tests/aarch64/neural_parity.cpp" "${neural[@]}"

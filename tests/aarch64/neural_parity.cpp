@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "kernels/activations.h"
+#include "kernels/attention.h"
 #include "kernels/conv1d.h"
 #include "kernels/conv_transpose1d.h"
 #include "kernels/ddim_step.h"
@@ -17,6 +18,7 @@
 #include "kernels/diffusion_schedule.h"
 #include "kernels/gemm.h"
 #include "kernels/group_max.h"
+#include "kernels/half_float.h"
 #include "kernels/linear.h"
 #include "kernels/norm.h"
 #include "kernels/philox.h"
@@ -127,6 +129,29 @@ int main() {
     sinusoidal_embedding_ref(t.data(), 4, 128, e0.data());
     sinusoidal_embedding(t.data(), 4, 128, e1.data());
     expect_close("sinusoidal_embedding", e0, e1, 1e-5);
+  }
+  {  // Multi-head attention (DINOv2 block), T and D off the SIMD widths.
+    const AttentionShape s{37, 64, 4};
+    const auto x = rng.vec(37 * 64), wqkv = rng.vec(3 * 64 * 64), bqkv = rng.vec(3 * 64);
+    const auto wp = rng.vec(64 * 64), bp = rng.vec(64);
+    std::vector<float> a(37 * 64), b(37 * 64), sr(attention_ref_scratch_floats(s)),
+        so(attention_scratch_floats(s));
+    if (!attention_ref(s, x.data(), wqkv.data(), bqkv.data(), wp.data(), bp.data(), a.data(), sr) ||
+        !attention(s, x.data(), wqkv.data(), bqkv.data(), wp.data(), bp.data(), b.data(), so)) {
+      return 2;
+    }
+    expect_close("attention 37x64h4", a, b, 1e-5);
+  }
+  {  // Every F16 and BF16 bit pattern to float.
+    std::vector<std::uint16_t> all(65536);
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint16_t>(i);
+    std::vector<float> a(all.size()), b(all.size());
+    f16_to_f32_ref(all.data(), a.data(), all.size());
+    f16_to_f32(all.data(), b.data(), all.size());
+    expect_close("f16_to_f32", a, b, -1);
+    bf16_to_f32_ref(all.data(), a.data(), all.size());
+    bf16_to_f32(all.data(), b.data(), all.size());
+    expect_close("bf16_to_f32", a, b, -1);
   }
   {  // Diffusion steps on the 100-step cosine schedule and Philox normals.
     std::vector<double> betas(100), alphas(100), cumprod(100);
