@@ -1,5 +1,5 @@
 #include "kernels/ddim_step.h"
-#include "kernels/sample_clip.h"
+#include "kernels/scheduler_step_common.h"
 
 #include <cmath>
 #include <cstddef>
@@ -21,11 +21,10 @@ inline float step_one(const DdimStepPlan& p, float e, float x) {
 
 bool make_ddim_step_plan(std::span<const double> alphas_cumprod, std::int32_t t,
                          std::int32_t prev_t, const DdimOptions& options, DdimStepPlan& plan) {
-  if (t < 0 || static_cast<std::size_t>(t) >= alphas_cumprod.size() || prev_t >= t) return false;
-  if (!(options.clip_sample_range > 0.0f)) return false;
-  const double ab_t = alphas_cumprod[static_cast<std::size_t>(t)];
-  const double ab_p = prev_t >= 0 ? alphas_cumprod[static_cast<std::size_t>(prev_t)] : 1.0;
-  if (!(ab_t > 0.0 && ab_t < 1.0 && ab_p > 0.0 && ab_p <= 1.0 && ab_t <= ab_p)) return false;
+  double ab_t = 0.0, ab_p = 0.0;
+  if (!step_alpha_bars(alphas_cumprod, t, prev_t, options.clip_sample_range, ab_t, ab_p)) {
+    return false;
+  }
 
   DdimStepPlan p;
   p.t = t;
