@@ -17,6 +17,12 @@ option(GENDP_WITH_TORCH "Build the libtorch training library and parity tests" O
 option(GENDP_WITH_BULLET "Build the Bullet digital twin" ON)
 option(GENDP_BENCH "Build the Google Benchmark binaries" ON)
 
+# ccache (a Debian package installed by `make setup`) makes rebuilds and clean-clone CI cheap.
+find_program(GENDP_CCACHE ccache)
+if(GENDP_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${GENDP_CCACHE})
+endif()
+
 add_compile_options(-Wall -Wextra -Wpedantic)
 # No implicit FMA contraction: the scalar reference and SIMD paths then round the same way
 # and most kernels can be compared bit for bit (explicit xsimd::fma is still used where a
@@ -39,6 +45,7 @@ find_package(xsimd REQUIRED)
 # Debian's xsimd config drags in an xtl link that is not needed; use its headers only.
 get_target_property(GENDP_XSIMD_INCLUDE xsimd INTERFACE_INCLUDE_DIRECTORIES)
 find_package(Threads REQUIRED)
+find_package(urdfdom REQUIRED)
 
 # One library per folder. core and kernels link nothing but Eigen/xsimd (and urdfdom).
 file(GLOB GENDP_KERNEL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/kernels/*.cpp)
@@ -50,10 +57,21 @@ target_include_directories(gendp_kernels SYSTEM PUBLIC ${GENDP_XSIMD_INCLUDE})
 file(GLOB GENDP_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/*.cpp)
 add_library(gendp_core STATIC ${GENDP_CORE_SOURCES})
 target_link_libraries(gendp_core PUBLIC gendp_kernels)
+# The robot model reads URDF through urdfdom (the one outside parser core may use).
+target_include_directories(gendp_core SYSTEM PUBLIC ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(gendp_core PUBLIC ${urdfdom_LIBRARIES})
 
 file(GLOB GENDP_PLATFORM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/platform/*.cpp)
 add_library(gendp_platform STATIC ${GENDP_PLATFORM_SOURCES} ${PROJECT_SOURCE_DIR}/platform/README.md)
-target_link_libraries(gendp_platform PUBLIC gendp_core Threads::Threads)
+# platform reads and writes the outside world's files: YAML configs, HDF5 episodes, images.
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS CXX)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs highgui videoio)
+target_link_libraries(gendp_platform PUBLIC gendp_core Threads::Threads yaml-cpp
+                      nlohmann_json::nlohmann_json ${HDF5_CXX_LIBRARIES} ${OpenCV_LIBS})
+target_include_directories(gendp_platform SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(gendp_platform PUBLIC ${HDF5_CXX_DEFINITIONS})
 set_target_properties(gendp_platform PROPERTIES LINKER_LANGUAGE CXX)
 
 if(GENDP_WITH_BULLET)

@@ -7,7 +7,7 @@ CMAKE_FLAGS ?=
 
 # Every Debian package the project builds, tests or trains with. libopenblas0-pthread keeps
 # libtorch off the reference BLAS (~10x slower training).
-DEB_PACKAGES := build-essential cmake ninja-build pkg-config git clang-format python3 file \
+DEB_PACKAGES := build-essential cmake ninja-build pkg-config git clang-format python3 file ccache valgrind \
   libeigen3-dev libxsimd-dev \
   libopencv-dev libbullet-dev liburdfdom-dev liburdfdom-headers-dev \
   cyclonedds-dev cyclonedds-tools \
