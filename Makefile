@@ -19,7 +19,7 @@ DEB_PACKAGES := build-essential cmake ninja-build pkg-config git clang-format py
 
 FORMAT_DIRS := core kernels platform sim_bullet train tools tests
 
-.PHONY: setup deps configure build test test-sanitize bench format format-check check-aarch64 clean
+.PHONY: setup deps configure build test test-sanitize bench timing-check format format-check check-aarch64 clean
 
 setup: deps build
 
@@ -61,6 +61,12 @@ bench: build
 	  OMP_NUM_THREADS=1 $$cmd || exit 1; \
 	done
 	python3 tests/bench/summarize.py results/bench
+
+# Instruction counts (valgrind callgrind) of one step over many frames: the worst case and
+# the spread, independent of machine load. Each build/timing/*_timing program zeroes and
+# dumps callgrind's counters around every frame; tests/timing/run.py checks the spread.
+timing-check: build
+	python3 tests/timing/run.py $(BUILD)/timing results/timing $(TIMING_ARGS)
 
 format:
 	find $(FORMAT_DIRS) -name '*.h' -o -name '*.cpp' | xargs clang-format -i

@@ -37,3 +37,12 @@ if(GENDP_BENCH)
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
   endforeach()
 endif()
+
+# Callgrind timing programs (make timing-check): tests/timing/*_timing.cpp, one binary each.
+file(GLOB TIMING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/timing/*_timing.cpp)
+foreach(src ${TIMING_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE gendp_platform)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/timing)
+endforeach()
