@@ -1,0 +1,481 @@
+#include "sim_bullet/robot_body.h"
+
+#include <btBulletDynamicsCommon.h>
+
+#include <BulletCollision/CollisionShapes/btCompoundShape.h>
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyFixedConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <urdf_parser/urdf_parser.h>
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "core/init_error.h"
+
+namespace gendp::sim {
+
+struct RobotBody::Link {
+  std::string name;
+  btTransform inertial;  // URDF link frame -> Bullet COM frame
+  std::unique_ptr<btCompoundShape> compound;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::unique_ptr<btMultiBodyLinkCollider> collider;
+};
+
+namespace {
+
+// Collision groups: robot links collide with everything but other robot links.
+constexpr int kRobotGroup = 1 << 6;
+constexpr btScalar kMargin = btScalar(0.001);
+
+[[noreturn]] void fail(const std::string& where, const std::string& why) {
+  throw InitError("sim::RobotBody: " + where + ": " + why);
+}
+
+btTransform to_bt(const urdf::Pose& p) {
+  return btTransform(
+      btQuaternion(btScalar(p.rotation.x), btScalar(p.rotation.y), btScalar(p.rotation.z),
+                   btScalar(p.rotation.w)),
+      btVector3(btScalar(p.position.x), btScalar(p.position.y), btScalar(p.position.z)));
+}
+
+btTransform to_bt(const BodyPose& p) {
+  const auto& q = p.orientation_xyzw;
+  btQuaternion r(static_cast<btScalar>(q[0]), static_cast<btScalar>(q[1]),
+                 static_cast<btScalar>(q[2]), static_cast<btScalar>(q[3]));
+  r.normalize();
+  return btTransform(
+      r, btVector3(btScalar(p.position[0]), btScalar(p.position[1]), btScalar(p.position[2])));
+}
+
+BodyPose from_bt(const btTransform& t) {
+  BodyPose out;
+  const btVector3& p = t.getOrigin();
+  const btQuaternion q = t.getRotation();
+  out.position = {p.x(), p.y(), p.z()};
+  out.orientation_xyzw = {q.x(), q.y(), q.z(), q.w()};
+  return out;
+}
+
+// Inertial frame (URDF link -> principal-axes COM frame) and diagonal inertia.
+void principal_inertia(const urdf::Inertial* in, btTransform& frame, btVector3& diag,
+                       double& mass) {
+  frame.setIdentity();
+  diag = btVector3(btScalar(1e-4), btScalar(1e-4), btScalar(1e-4));
+  mass = 0.01;  // massless links (e.g. a TCP frame) still need a mass in Featherstone
+  if (!in || !(in->mass > 0.0)) return;
+  mass = in->mass;
+  Eigen::Matrix3d I;
+  I << in->ixx, in->ixy, in->ixz, in->ixy, in->iyy, in->iyz, in->ixz, in->iyz, in->izz;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I);
+  Eigen::Matrix3d R = es.eigenvectors();
+  if (R.determinant() < 0) R.col(2) = -R.col(2);
+  Eigen::Vector3d ev = es.eigenvalues().cwiseMax(1e-7);
+  const btTransform origin = to_bt(in->origin);
+  btMatrix3x3 Rb(btScalar(R(0, 0)), btScalar(R(0, 1)), btScalar(R(0, 2)), btScalar(R(1, 0)),
+                 btScalar(R(1, 1)), btScalar(R(1, 2)), btScalar(R(2, 0)), btScalar(R(2, 1)),
+                 btScalar(R(2, 2)));
+  frame = origin * btTransform(Rb, btVector3(0, 0, 0));
+  diag = btVector3(btScalar(ev[0]), btScalar(ev[1]), btScalar(ev[2]));
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) fail(path, "cannot open the URDF file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+RobotBody::RobotBody(World& world, const RobotBodyConfig& config) : world_(world), config_(config) {
+  const std::string& path = config_.urdf_path;
+  const std::string xml = read_file(path);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (const std::exception& e) {
+    fail(path, std::string("malformed URDF: ") + e.what());
+  }
+  if (!model || !model->getRoot()) fail(path, "malformed URDF (urdfdom could not parse it)");
+  if (!(config_.finger_force_limit_n > 0.0) || !std::isfinite(config_.finger_force_limit_n)) {
+    fail("finger_force_limit_n", "must be finite and > 0");
+  }
+
+  // Depth-first order of the tree below the root; children in urdfdom's order.
+  std::vector<urdf::LinkConstSharedPtr> order;
+  std::vector<int> parent;  // index into order, -1 for the root
+  {
+    std::vector<std::pair<urdf::LinkConstSharedPtr, int>> stack = {{model->getRoot(), -1}};
+    while (!stack.empty()) {
+      auto [link, par] = stack.back();
+      stack.pop_back();
+      const int me = static_cast<int>(order.size());
+      order.push_back(link);
+      parent.push_back(par);
+      for (auto it = link->child_links.rbegin(); it != link->child_links.rend(); ++it) {
+        stack.push_back({*it, me});
+      }
+    }
+  }
+  const int n_links = static_cast<int>(order.size()) - 1;
+  if (n_links < 1) fail(path, "the URDF has no joints");
+
+  std::vector<btTransform> inertial(order.size());
+  std::vector<btVector3> diag(order.size());
+  std::vector<double> mass(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    principal_inertia(order[i]->inertial.get(), inertial[i], diag[i], mass[i]);
+  }
+
+  mb_ = std::make_unique<btMultiBody>(n_links, btScalar(mass[0]), diag[0], /*fixedBase=*/true,
+                                      /*canSleep=*/false);
+  mb_->setBaseWorldTransform(to_bt(config_.base_pose) * inertial[0]);
+  mb_->setHasSelfCollision(false);
+  mb_->setLinearDamping(0.0);
+  mb_->setAngularDamping(0.0);
+
+  std::map<std::string, int> mimic_of;  // joint name -> its multibody link (for fingers)
+  std::vector<double> effort(order.size(), config_.default_effort_limit);
+  std::vector<bool> actuated(order.size(), false);
+  std::vector<bool> prismatic(order.size(), false);
+  std::vector<std::pair<double, double>> limit(order.size(), {0.0, 0.0});
+  std::vector<bool> has_limit(order.size(), false);
+
+  for (int k = 1; k <= n_links; ++k) {
+    const auto& link = order[k];
+    const urdf::JointConstSharedPtr joint = link->parent_joint;
+    if (!joint) fail(path, "link '" + link->name + "' has no parent joint");
+    const int mb_index = k - 1;
+    const int mb_parent = parent[k] - 1;  // -1 = base
+    const btTransform parent2joint = to_bt(joint->parent_to_joint_origin_transform);
+    const btTransform offset_a = inertial[parent[k]].inverse() * parent2joint;
+    const btTransform offset_b = inertial[k].inverse();
+    const btQuaternion parent_rot_to_this =
+        offset_b.getRotation() * offset_a.inverse().getRotation();
+    btVector3 axis(btScalar(joint->axis.x), btScalar(joint->axis.y), btScalar(joint->axis.z));
+    if (axis.length2() > 0) axis.normalize();
+    const btVector3 axis_in_com = quatRotate(offset_b.getRotation(), axis);
+    switch (joint->type) {
+      case urdf::Joint::REVOLUTE:
+      case urdf::Joint::CONTINUOUS:
+        mb_->setupRevolute(mb_index, btScalar(mass[k]), diag[k], mb_parent, parent_rot_to_this,
+                           axis_in_com, offset_a.getOrigin(), -offset_b.getOrigin(), true);
+        actuated[k] = true;
+        break;
+      case urdf::Joint::PRISMATIC:
+        mb_->setupPrismatic(mb_index, btScalar(mass[k]), diag[k], mb_parent, parent_rot_to_this,
+                            axis_in_com, offset_a.getOrigin(), -offset_b.getOrigin(), true);
+        actuated[k] = true;
+        prismatic[k] = true;
+        break;
+      case urdf::Joint::FIXED:
+        mb_->setupFixed(mb_index, btScalar(mass[k]), diag[k], mb_parent, parent_rot_to_this,
+                        offset_a.getOrigin(), -offset_b.getOrigin());
+        break;
+      default:
+        fail(path, "joint '" + joint->name + "' has an unsupported type (floating/planar)");
+    }
+    if (actuated[k] && joint->limits) {
+      if (joint->limits->effort > 0.0) effort[k] = joint->limits->effort;
+      if (joint->type != urdf::Joint::CONTINUOUS) {
+        if (!(joint->limits->upper >= joint->limits->lower)) {
+          fail(path, "joint '" + joint->name + "' has upper < lower limit");
+        }
+        has_limit[k] = true;
+        limit[k] = {joint->limits->lower, joint->limits->upper};
+      }
+    }
+    mb_->getLink(mb_index).m_jointName = nullptr;
+    mb_->getLink(mb_index).m_linkName = nullptr;
+  }
+  mb_->finalizeMultiDof();
+
+  // Colliders.
+  links_.resize(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    auto L = std::make_unique<Link>();
+    L->name = order[i]->name;
+    L->inertial = inertial[i];
+    link_names_.push_back(L->name);
+    const bool finger = prismatic[i];
+    for (const auto& col : order[i]->collision_array) {
+      if (!col || !col->geometry) continue;
+      std::unique_ptr<btCollisionShape> shape;
+      const std::string where = path + " link '" + L->name + "' collision";
+      switch (col->geometry->type) {
+        case urdf::Geometry::BOX: {
+          const auto* b = static_cast<const urdf::Box*>(col->geometry.get());
+          shape = std::make_unique<btBoxShape>(
+              btVector3(btScalar(b->dim.x / 2), btScalar(b->dim.y / 2), btScalar(b->dim.z / 2)));
+          break;
+        }
+        case urdf::Geometry::CYLINDER: {
+          const auto* c = static_cast<const urdf::Cylinder*>(col->geometry.get());
+          shape = std::make_unique<btCylinderShapeZ>(
+              btVector3(btScalar(c->radius), btScalar(c->radius), btScalar(c->length / 2)));
+          break;
+        }
+        case urdf::Geometry::SPHERE: {
+          const auto* s = static_cast<const urdf::Sphere*>(col->geometry.get());
+          shape = std::make_unique<btSphereShape>(btScalar(s->radius));
+          break;
+        }
+        case urdf::Geometry::MESH: {
+          const auto* m = static_cast<const urdf::Mesh*>(col->geometry.get());
+          if (!config_.mesh_hull_points) {
+            fail(where, "mesh '" + m->filename + "' needs RobotBodyConfig::mesh_hull_points");
+          }
+          const auto pts =
+              config_.mesh_hull_points(m->filename, {m->scale.x, m->scale.y, m->scale.z});
+          if (pts.size() < 4) fail(where, "mesh '" + m->filename + "' has < 4 vertices");
+          auto hull = std::make_unique<btConvexHullShape>();
+          for (const auto& p : pts) {
+            hull->addPoint(btVector3(btScalar(p[0]), btScalar(p[1]), btScalar(p[2])), false);
+          }
+          hull->recalcLocalAabb();
+          hull->optimizeConvexHull();
+          shape = std::move(hull);
+          break;
+        }
+        default:
+          fail(where, "unsupported geometry");
+      }
+      shape->setMargin(kMargin);
+      if (!L->compound) L->compound = std::make_unique<btCompoundShape>();
+      L->compound->addChildShape(inertial[i].inverse() * to_bt(col->origin), shape.get());
+      L->shapes.push_back(std::move(shape));
+    }
+    if (L->compound) {
+      const int mb_index = static_cast<int>(i) - 1;
+      L->collider = std::make_unique<btMultiBodyLinkCollider>(mb_.get(), mb_index);
+      L->collider->setCollisionShape(L->compound.get());
+      L->collider->setFriction(btScalar(finger ? config_.finger_friction : config_.link_friction));
+      L->collider->setRestitution(0);
+      // The base stands on the table: it collides with nothing (it cannot move anyway).
+      const int mask = mb_index < 0 ? 0 : (btBroadphaseProxy::AllFilter & ~kRobotGroup);
+      if (mb_index < 0) {
+        mb_->setBaseCollider(L->collider.get());
+      } else {
+        mb_->getLink(mb_index).m_collider = L->collider.get();
+      }
+      world_.bullet().addCollisionObject(L->collider.get(), kRobotGroup, mask);
+    }
+    links_[i] = std::move(L);
+  }
+  world_.bullet().addMultiBody(mb_.get(), kRobotGroup, btBroadphaseProxy::AllFilter & ~kRobotGroup);
+
+  // Motors and limits.
+  const btScalar dt = btScalar(world_.dt());
+  for (int pass = 0; pass < 2; ++pass) {  // arm joints first, then the fingers
+    for (int k = 1; k <= n_links; ++k) {
+      if (!actuated[k] || prismatic[k] != (pass == 1)) continue;
+      const int mb_index = k - 1;
+      const double force = pass == 1 ? config_.finger_force_limit_n : effort[k];
+      auto motor = std::make_unique<btMultiBodyJointMotor>(mb_.get(), mb_index, btScalar(0),
+                                                           btScalar(force) * dt);
+      motor->setPositionTarget(
+          0, btScalar(pass == 1 ? config_.finger_position_gain : config_.arm_position_gain));
+      motor->setVelocityTarget(0, btScalar(config_.arm_velocity_gain));
+      world_.bullet().addMultiBodyConstraint(motor.get());
+      motors_.push_back(std::move(motor));
+      if (has_limit[k]) {
+        auto lim = std::make_unique<btMultiBodyJointLimitConstraint>(
+            mb_.get(), mb_index, btScalar(limit[k].first), btScalar(limit[k].second));
+        world_.bullet().addMultiBodyConstraint(lim.get());
+        limits_.push_back(std::move(lim));
+      }
+      const std::string& jname = order[k]->parent_joint->name;
+      if (pass == 0) {
+        arm_joints_.push_back(mb_index);
+        arm_joint_names_.push_back(jname);
+        arm_lower_.push_back(has_limit[k] ? limit[k].first : -1e9);
+        arm_upper_.push_back(has_limit[k] ? limit[k].second : 1e9);
+      } else {
+        finger_joints_.push_back(mb_index);
+        finger_upper_.push_back(has_limit[k] ? limit[k].second : 0.04);
+        max_width_ += finger_upper_.back();
+      }
+    }
+  }
+  if (arm_joints_.empty()) fail(path, "the URDF has no actuated revolute joint");
+  reset_arm(std::vector<double>(arm_joints_.size(), 0.0));
+  reset_gripper(max_width_);
+}
+
+RobotBody::~RobotBody() {
+  release_grasp();
+  auto& w = world_.bullet();
+  for (auto& l : limits_) w.removeMultiBodyConstraint(l.get());
+  for (auto& m : motors_) w.removeMultiBodyConstraint(m.get());
+  for (auto& L : links_) {
+    if (L && L->collider) w.removeCollisionObject(L->collider.get());
+  }
+  w.removeMultiBody(mb_.get());
+}
+
+void RobotBody::reset_arm(const std::vector<double>& q) {
+  if (q.size() != arm_joints_.size()) {
+    throw std::invalid_argument("RobotBody::reset_arm: expected " +
+                                std::to_string(arm_joints_.size()) + " joint values");
+  }
+  for (std::size_t j = 0; j < q.size(); ++j) {
+    mb_->setJointPos(arm_joints_[j], btScalar(q[j]));
+    mb_->setJointVel(arm_joints_[j], 0);
+  }
+  set_arm_targets(q);
+  btAlignedObjectArray<btQuaternion> scratch_q;
+  btAlignedObjectArray<btVector3> scratch_m;
+  mb_->forwardKinematics(scratch_q, scratch_m);
+  mb_->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+}
+
+void RobotBody::reset_gripper(double width) {
+  const double w = std::clamp(width, 0.0, max_width_);
+  for (std::size_t f = 0; f < finger_joints_.size(); ++f) {
+    mb_->setJointPos(finger_joints_[f], btScalar(w * finger_upper_[f] / max_width_));
+    mb_->setJointVel(finger_joints_[f], 0);
+  }
+  set_gripper_target(w);
+  btAlignedObjectArray<btQuaternion> scratch_q;
+  btAlignedObjectArray<btVector3> scratch_m;
+  mb_->forwardKinematics(scratch_q, scratch_m);
+  mb_->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+}
+
+void RobotBody::set_arm_targets(const std::vector<double>& q, const std::vector<double>& qd) {
+  for (std::size_t j = 0; j < arm_joints_.size() && j < q.size(); ++j) {
+    const double target = std::clamp(q[j], arm_lower_[j], arm_upper_[j]);
+    motors_[j]->setPositionTarget(btScalar(target), btScalar(config_.arm_position_gain));
+    motors_[j]->setVelocityTarget(btScalar(j < qd.size() ? qd[j] : 0.0),
+                                  btScalar(config_.arm_velocity_gain));
+  }
+}
+
+void RobotBody::set_gripper_target(double width) {
+  gripper_target_ = std::clamp(width, 0.0, max_width_);
+  for (std::size_t f = 0; f < finger_joints_.size(); ++f) {
+    auto& m = motors_[arm_joints_.size() + f];
+    m->setPositionTarget(btScalar(gripper_target_ * finger_upper_[f] / max_width_),
+                         btScalar(config_.finger_position_gain));
+    m->setVelocityTarget(0, btScalar(config_.arm_velocity_gain));
+  }
+}
+
+std::vector<double> RobotBody::arm_positions() const {
+  std::vector<double> q(arm_joints_.size());
+  for (std::size_t j = 0; j < q.size(); ++j) q[j] = mb_->getJointPos(arm_joints_[j]);
+  return q;
+}
+
+std::vector<double> RobotBody::arm_velocities() const {
+  std::vector<double> v(arm_joints_.size());
+  for (std::size_t j = 0; j < v.size(); ++j) v[j] = mb_->getJointVel(arm_joints_[j]);
+  return v;
+}
+
+std::vector<double> RobotBody::finger_positions() const {
+  std::vector<double> q(finger_joints_.size());
+  for (std::size_t j = 0; j < q.size(); ++j) q[j] = mb_->getJointPos(finger_joints_[j]);
+  return q;
+}
+
+double RobotBody::gripper_width() const {
+  double w = 0.0;
+  for (int f : finger_joints_) w += mb_->getJointPos(f);
+  return w;
+}
+
+int RobotBody::link_index(const std::string& link) const {
+  for (std::size_t i = 0; i < link_names_.size(); ++i) {
+    if (link_names_[i] == link) return static_cast<int>(i) - 1;
+  }
+  throw InitError("sim::RobotBody: " + config_.urdf_path + ": no link named '" + link + "'");
+}
+
+BodyPose RobotBody::link_pose(const std::string& link) const {
+  return link_pose(link_index(link));
+}
+
+btTransform RobotBody::com_transform(int index) const {
+  if (index < 0) return mb_->getBaseWorldTransform();
+  // localPosToWorld / localFrameToWorld walk the chain with the current joint positions.
+  return btTransform(mb_->localFrameToWorld(index, btMatrix3x3::getIdentity()),
+                     mb_->localPosToWorld(index, btVector3(0, 0, 0)));
+}
+
+BodyPose RobotBody::link_pose(int index) const {
+  return from_bt(com_transform(index) *
+                 links_[static_cast<std::size_t>(index + 1)]->inertial.inverse());
+}
+
+bool RobotBody::link_touches(int index, const btCollisionObject* object, double tol) const {
+  const Link& L = *links_[static_cast<std::size_t>(index + 1)];
+  if (!L.collider || !object) return false;
+  btDispatcher* d = world_.bullet().getDispatcher();
+  for (int m = 0; m < d->getNumManifolds(); ++m) {
+    const btPersistentManifold* pm = d->getManifoldByIndexInternal(m);
+    const bool match = (pm->getBody0() == L.collider.get() && pm->getBody1() == object) ||
+                       (pm->getBody1() == L.collider.get() && pm->getBody0() == object);
+    if (!match) continue;
+    for (int c = 0; c < pm->getNumContacts(); ++c) {
+      if (pm->getContactPoint(c).getDistance() <= btScalar(tol)) return true;
+    }
+  }
+  return false;
+}
+
+bool RobotBody::fingers_touch(const btCollisionObject* object, double tol) const {
+  if (finger_joints_.empty()) return false;
+  for (int f : finger_joints_) {
+    if (!link_touches(f, object, tol)) return false;
+  }
+  return true;
+}
+
+void RobotBody::enable_grasp_assist(const std::string& hand_link,
+                                    std::vector<btRigidBody*> candidates) {
+  hand_link_ = link_index(hand_link);
+  grasp_candidates_ = std::move(candidates);
+}
+
+void RobotBody::release_grasp() {
+  if (grasp_) world_.bullet().removeMultiBodyConstraint(grasp_.get());
+  grasp_.reset();
+  grasped_ = nullptr;
+}
+
+void RobotBody::update_grasp() {
+  if (hand_link_ == -2) return;
+  if (grasp_) {
+    if (gripper_target_ > grasp_width_at_close_ + 1e-3) release_grasp();
+    return;
+  }
+  // Engage only while closing and not yet at the commanded width (something blocks the fingers).
+  if (gripper_target_ >= gripper_width() - 1e-3) return;
+  for (btRigidBody* body : grasp_candidates_) {
+    if (!fingers_touch(body)) continue;
+    const btTransform hand_com = com_transform(hand_link_);
+    const btTransform& obj = body->getCenterOfMassTransform();
+    const btTransform obj_in_hand = hand_com.inverse() * obj;
+    grasp_ = std::make_unique<btMultiBodyFixedConstraint>(
+        mb_.get(), hand_link_, body, obj_in_hand.getOrigin(), btVector3(0, 0, 0),
+        obj_in_hand.getBasis(), btMatrix3x3::getIdentity());
+    grasp_->setMaxAppliedImpulse(btScalar(200.0 * world_.dt()));
+    world_.bullet().addMultiBodyConstraint(grasp_.get());
+    grasped_ = body;
+    grasp_width_at_close_ = gripper_target_;
+    return;
+  }
+}
+
+}  // namespace gendp::sim
