@@ -1,0 +1,81 @@
+#pragma once
+// Every size of the GenDP policy (spec §4-§5): the PointNet++ observation encoder, the
+// conditional 1-D U-Net, the diffusion schedule and the action layout. Plain data with
+// validate() (InitError naming the field); presets paper() (the authors' sizes) and cpu()
+// (sizes chosen so a full training run fits in about an hour on a 2-core machine; see
+// configs/policy_cpu.yaml for the measurement behind them).
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "kernels/ball_query.h"
+
+namespace gendp {
+
+struct SetAbstractionConfig {
+  int npoint = 512;      // centroids picked by FPS
+  float radius = 0.04f;  // ball-query radius, metres
+  int nsample = 32;      // neighbours per centroid
+  std::vector<int> mlp;  // output channels of each 1×1 conv + ReLU layer
+};
+
+struct PointEncoderConfig {
+  int num_points = 4000;  // N, points per field frame
+  int in_channels = 6;    // C = 3 (xyz) + S semantic channels
+  SetAbstractionConfig sa1{512, 0.04f, 32, {64, 64, 128}};
+  SetAbstractionConfig sa2{128, 0.08f, 64, {128, 128, 256}};
+  std::vector<int> sa3_mlp{256, 512, 1024};  // group-all level
+  int head_hidden = 512;                     // fc1 out
+  int out_dim = 256;                         // fc2 out: features per frame
+  kernels::BallQueryPadding padding = kernels::BallQueryPadding::kRepeatFirst;
+};
+
+struct UnetConfig {
+  std::vector<int> down_dims{512, 1024, 2048};
+  int kernel_size = 5;
+  int n_groups = 8;
+  int step_embed_dim = 128;        // diffusion_step_embed_dim
+  bool cond_predict_scale = true;  // FiLM scale and bias (false: bias only)
+};
+
+enum class SamplerKind : std::uint8_t { kDdpm, kDdim };
+
+struct DiffusionConfig {
+  int num_train_timesteps = 100;  // squaredcos_cap_v2 betas, epsilon prediction
+  bool clip_sample = true;        // to [-1, 1]
+  SamplerKind sampler = SamplerKind::kDdpm;
+  int num_inference_steps = 100;  // DDPM: fixed_small variance; DDIM: eta = 0
+};
+
+struct PolicyConfig {
+  PointEncoderConfig encoder;
+  UnetConfig unet;
+  DiffusionConfig diffusion;
+  int n_obs_steps = 2;     // frames conditioning one step
+  int horizon = 16;        // predicted actions per chunk
+  int n_action_steps = 8;  // executed, starting at n_obs_steps - 1 (Diffusion Policy)
+  int arms = 1;            // one 10-D block (xyz, rot6d, gripper) per arm
+  int threads = 1;         // runtime worker threads (the caller's Executor must match)
+
+  int action_dim() const { return 10 * arms; }
+  int global_cond_dim() const { return n_obs_steps * encoder.out_dim; }
+  int cond_dim() const { return unet.step_embed_dim + global_cond_dim(); }
+  int action_start() const { return n_obs_steps - 1; }
+
+  // Throws InitError naming the first bad field, e.g. "policy config: unet.n_groups = 7 does
+  // not divide unet.down_dims[0] = 512".
+  void validate() const;
+
+  // The architecture as flat key -> value strings (weight-file metadata, "gendp.policy.*").
+  // Only what fixes the weights' meaning: runtime choices (sampler, steps, threads) excluded.
+  std::map<std::string, std::string> architecture_metadata() const;
+
+  static PolicyConfig paper();
+  static PolicyConfig cpu();
+};
+
+const char* sampler_name(SamplerKind kind);
+const char* padding_name(kernels::BallQueryPadding padding);
+
+}  // namespace gendp

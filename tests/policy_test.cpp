@@ -1,0 +1,430 @@
+// The policy runtime: config validation, the weight file's checks, and the step's contract
+// (zero allocations, determinism, thread-count independence, NaN handling). Numerical
+// agreement with the libtorch model is tests/torch/policy_parity_test.cpp.
+#include "core/policy.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "core/init_error.h"
+#include "core/safetensors.h"
+#include "platform/thread_pool.h"
+#include "tests/support/alloc_counter.h"
+#include "tests/support/policy_test_data.h"
+
+namespace gendp {
+namespace {
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("gendp_policy_test_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+std::string init_error_of(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const InitError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A small config so the runtime tests are quick; same structure as the presets.
+PolicyConfig small_config() {
+  PolicyConfig c = PolicyConfig::cpu();
+  c.encoder.num_points = 300;
+  c.encoder.sa1 = {64, 0.05f, 8, {16, 32}};
+  c.encoder.sa2 = {16, 0.1f, 8, {32, 32}};
+  c.encoder.sa3_mlp = {64, 64};
+  c.encoder.head_hidden = 64;
+  c.encoder.out_dim = 32;
+  c.unet.down_dims = {32, 64};
+  c.unet.step_embed_dim = 16;
+  c.diffusion.sampler = SamplerKind::kDdim;
+  c.diffusion.num_inference_steps = 4;
+  return c;
+}
+
+TEST(PolicyConfig, PresetsValidate) {
+  EXPECT_NO_THROW(PolicyConfig::paper().validate());
+  EXPECT_NO_THROW(PolicyConfig::cpu().validate());
+  const PolicyConfig p = PolicyConfig::paper();
+  EXPECT_EQ(p.encoder.sa1.npoint, 512);
+  EXPECT_FLOAT_EQ(p.encoder.sa2.radius, 0.08f);
+  EXPECT_EQ(p.encoder.sa3_mlp.back(), 1024);
+  EXPECT_EQ(p.unet.down_dims, (std::vector<int>{512, 1024, 2048}));
+  EXPECT_EQ(p.global_cond_dim(), 512);
+  EXPECT_EQ(p.cond_dim(), 128 + 512);
+}
+
+TEST(PolicyConfig, ErrorsNameTheField) {
+  struct Case {
+    std::function<void(PolicyConfig&)> edit;
+    const char* field;
+  };
+  const Case cases[] = {
+      {[](PolicyConfig& c) { c.encoder.in_channels = 2; }, "encoder.in_channels"},
+      {[](PolicyConfig& c) { c.encoder.sa1.npoint = 5000; }, "encoder.sa1.npoint"},
+      {[](PolicyConfig& c) { c.encoder.sa2.npoint = 600; }, "encoder.sa2.npoint"},
+      {[](PolicyConfig& c) { c.encoder.sa2.radius = -1; }, "encoder.sa2.radius"},
+      {[](PolicyConfig& c) { c.encoder.sa1.mlp.clear(); }, "encoder.sa1.mlp"},
+      {[](PolicyConfig& c) { c.encoder.sa3_mlp[1] = 0; }, "encoder.sa3_mlp[1]"},
+      {[](PolicyConfig& c) { c.unet.n_groups = 7; }, "unet.n_groups"},
+      {[](PolicyConfig& c) { c.unet.kernel_size = 4; }, "unet.kernel_size"},
+      {[](PolicyConfig& c) { c.unet.step_embed_dim = 5; }, "unet.step_embed_dim"},
+      {[](PolicyConfig& c) { c.horizon = 10; }, "horizon"},
+      {[](PolicyConfig& c) { c.n_action_steps = 16; }, "n_action_steps"},
+      {[](PolicyConfig& c) { c.diffusion.num_inference_steps = 101; },
+       "diffusion.num_inference_steps"},
+      {[](PolicyConfig& c) { c.threads = 0; }, "threads"},
+  };
+  for (const Case& k : cases) {
+    PolicyConfig c = PolicyConfig::paper();
+    k.edit(c);
+    const std::string msg = init_error_of([&] { c.validate(); });
+    EXPECT_NE(msg.find(k.field), std::string::npos) << k.field << ": " << msg;
+  }
+}
+
+TEST(PolicyWeights, NamesFollowTheAuthorsModules) {
+  const auto specs = policy_tensor_specs(PolicyConfig::paper());
+  auto shape_of = [&](const std::string& name) -> std::vector<std::int64_t> {
+    for (const auto& s : specs) {
+      if (s.name == name) return s.shape;
+    }
+    return {};
+  };
+  using V = std::vector<std::int64_t>;
+  EXPECT_EQ(shape_of("obs_encoder.sa1.mlp_convs.0.weight"), (V{64, 6, 1, 1}));
+  EXPECT_EQ(shape_of("obs_encoder.sa2.mlp_convs.0.weight"), (V{128, 131, 1, 1}));
+  EXPECT_EQ(shape_of("obs_encoder.sa3.mlp_convs.0.weight"), (V{256, 259, 1, 1}));
+  EXPECT_EQ(shape_of("obs_encoder.fc1.weight"), (V{512, 1024}));
+  EXPECT_EQ(shape_of("obs_encoder.fc2.weight"), (V{256, 512}));
+  EXPECT_EQ(shape_of("model.diffusion_step_encoder.1.weight"), (V{512, 128}));
+  EXPECT_EQ(shape_of("model.diffusion_step_encoder.3.weight"), (V{128, 512}));
+  EXPECT_EQ(shape_of("model.down_modules.0.0.blocks.0.block.0.weight"), (V{512, 10, 5}));
+  EXPECT_EQ(shape_of("model.down_modules.0.0.blocks.0.block.1.weight"), (V{512}));
+  EXPECT_EQ(shape_of("model.down_modules.0.0.cond_encoder.1.weight"), (V{1024, 640}));
+  EXPECT_EQ(shape_of("model.down_modules.0.0.residual_conv.weight"), (V{512, 10, 1}));
+  EXPECT_EQ(shape_of("model.down_modules.0.2.conv.weight"), (V{512, 512, 3}));
+  EXPECT_TRUE(shape_of("model.down_modules.2.2.conv.weight").empty());  // last: Identity
+  EXPECT_TRUE(shape_of("model.down_modules.0.1.residual_conv.weight").empty());
+  EXPECT_EQ(shape_of("model.mid_modules.0.cond_encoder.1.weight"), (V{4096, 640}));
+  EXPECT_EQ(shape_of("model.up_modules.0.0.blocks.0.block.0.weight"), (V{1024, 4096, 5}));
+  EXPECT_EQ(shape_of("model.up_modules.0.2.conv.weight"), (V{1024, 1024, 4}));
+  EXPECT_EQ(shape_of("model.up_modules.1.0.residual_conv.weight"), (V{512, 2048, 1}));
+  EXPECT_EQ(shape_of("model.final_conv.0.block.0.weight"), (V{512, 512, 5}));
+  EXPECT_EQ(shape_of("model.final_conv.1.weight"), (V{10, 512, 1}));
+}
+
+class PolicyFile : public ::testing::Test {
+ protected:
+  void SetUp() override { config_ = small_config(); }
+  void TearDown() override {
+    for (const auto& p : paths_) std::filesystem::remove(p);
+  }
+  std::string path(const std::string& name) {
+    paths_.push_back(temp_path(name));
+    return paths_.back();
+  }
+  // Writes the random tensors with `edit` applied to the tensor list and metadata.
+  std::string write_edited(
+      const std::string& name,
+      const std::function<void(std::vector<TensorToWrite>&,
+                               std::map<std::string, std::string, std::less<>>&)>& edit) {
+    tensors_ = test::random_policy_tensors(config_, 3);
+    std::vector<TensorToWrite> list;
+    for (const auto& s : policy_tensor_specs(config_)) {
+      list.push_back(
+          {s.name, Dtype::kF32, s.shape, std::as_bytes(std::span<const float>(tensors_[s.name]))});
+    }
+    auto meta = policy_metadata(config_, test::test_action_normalizer(config_));
+    edit(list, meta);
+    const std::string p = path(name);
+    write_safetensors(p, list, meta);
+    return p;
+  }
+  std::string load_error(const std::string& p) {
+    return init_error_of([&] { PolicyWeights::load(p, config_); });
+  }
+
+  PolicyConfig config_;
+  std::map<std::string, std::vector<float>> tensors_;
+  std::vector<std::string> paths_;
+  std::vector<std::uint16_t> half_;
+};
+
+TEST_F(PolicyFile, RoundTripKeepsEveryValueAndTheNormaliser) {
+  const std::string p = path("ok.safetensors");
+  const auto tensors = test::random_policy_tensors(config_, 9);
+  write_policy_weights(p, config_, test::test_action_normalizer(config_), tensors);
+  const PolicyWeights w = PolicyWeights::load(p, config_);
+  for (const auto& [name, values] : tensors) {
+    const auto got = w.tensor(name);
+    ASSERT_EQ(got.size(), values.size()) << name;
+    for (std::size_t i = 0; i < values.size(); ++i) ASSERT_EQ(got[i], values[i]) << name << i;
+  }
+  const auto norm = test::test_action_normalizer(config_);
+  for (std::size_t d = 0; d < norm.dim(); ++d) {
+    EXPECT_EQ(w.action_normalizer().min()[d], norm.min()[d]);
+    EXPECT_EQ(w.action_normalizer().max()[d], norm.max()[d]);
+  }
+}
+
+TEST_F(PolicyFile, MissingTensorIsNamed) {
+  const auto p = write_edited("missing.safetensors", [](auto& list, auto&) {
+    std::erase_if(list, [](const TensorToWrite& t) {
+      return t.name == "model.mid_modules.1.cond_encoder.1.bias";
+    });
+  });
+  const std::string msg = load_error(p);
+  EXPECT_NE(msg.find("model.mid_modules.1.cond_encoder.1.bias"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("missing"), std::string::npos) << msg;
+}
+
+TEST_F(PolicyFile, ExtraTensorIsNamed) {
+  static const float extra[4] = {1, 2, 3, 4};
+  const auto p = write_edited("extra.safetensors", [](auto& list, auto&) {
+    list.push_back(
+        {"obs_encoder.bn1.weight", Dtype::kF32, {4}, std::as_bytes(std::span<const float>(extra))});
+  });
+  const std::string msg = load_error(p);
+  EXPECT_NE(msg.find("obs_encoder.bn1.weight"), std::string::npos) << msg;
+}
+
+TEST_F(PolicyFile, WrongShapeIsNamed) {
+  const auto p = write_edited("shape.safetensors", [](auto& list, auto&) {
+    for (auto& t : list) {
+      if (t.name == "obs_encoder.fc2.weight") {
+        std::swap(t.shape[0], t.shape[1]);
+      }
+    }
+  });
+  const std::string msg = load_error(p);
+  EXPECT_NE(msg.find("obs_encoder.fc2.weight"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("expected F32"), std::string::npos) << msg;
+}
+
+TEST_F(PolicyFile, WrongDtypeIsNamed) {
+  const auto p = write_edited("dtype.safetensors", [this](auto& list, auto&) {
+    for (auto& t : list) {
+      if (t.name == "model.final_conv.1.bias") {
+        half_.assign(t.bytes.size() / 4, 0x3c00);  // F16 ones, same element count
+        t.dtype = Dtype::kF16;
+        t.bytes = std::as_bytes(std::span<const std::uint16_t>(half_));
+      }
+    }
+  });
+  const std::string msg = load_error(p);
+  EXPECT_NE(msg.find("model.final_conv.1.bias"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("F16"), std::string::npos) << msg;
+}
+
+TEST_F(PolicyFile, MetadataThatDisagreesWithTheConfigIsNamed) {
+  const auto p = write_edited(
+      "meta.safetensors", [](auto&, auto& meta) { meta["gendp.policy.unet.kernel_size"] = "3"; });
+  const std::string msg = load_error(p);
+  EXPECT_NE(msg.find("gendp.policy.unet.kernel_size"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'3'"), std::string::npos) << msg;
+
+  const auto p2 = write_edited(
+      "meta2.safetensors", [](auto&, auto& meta) { meta.erase("gendp.policy.encoder.padding"); });
+  EXPECT_NE(load_error(p2).find("gendp.policy.encoder.padding"), std::string::npos);
+
+  const auto p3 = write_edited(
+      "meta3.safetensors", [](auto&, auto& meta) { meta["gendp.normalizer.action.min"] = "0,1"; });
+  EXPECT_NE(load_error(p3).find("gendp.normalizer.action.min"), std::string::npos);
+
+  const auto p4 = write_edited(
+      "meta4.safetensors", [](auto&, auto& meta) { meta["gendp.policy.unet.attention"] = "true"; });
+  EXPECT_NE(load_error(p4).find("unexpected metadata key 'gendp.policy.unet.attention'"),
+            std::string::npos);
+
+  const auto p5 =
+      write_edited("meta5.safetensors", [](auto&, auto& meta) { meta.erase("gendp.format"); });
+  EXPECT_NE(load_error(p5).find("gendp.format"), std::string::npos);
+}
+
+TEST_F(PolicyFile, ConfigThatDisagreesWithTheFileIsNamed) {
+  const std::string p = test::write_random_policy(config_, path("cfg.safetensors"), 4);
+  PolicyConfig other = config_;
+  other.encoder.padding = kernels::BallQueryPadding::kMinusOne;
+  const std::string msg = init_error_of([&] { PolicyWeights::load(p, other); });
+  EXPECT_NE(msg.find("gendp.policy.encoder.padding"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("minus_one"), std::string::npos) << msg;
+}
+
+TEST_F(PolicyFile, NonFiniteWeightIsNamed) {
+  const auto p = write_edited("nan.safetensors", [this](auto& list, auto&) {
+    for (auto& t : list) {
+      if (t.name == "obs_encoder.fc1.bias") {
+        tensors_["obs_encoder.fc1.bias"][2] = std::numeric_limits<float>::quiet_NaN();
+        t.bytes = std::as_bytes(std::span<const float>(tensors_["obs_encoder.fc1.bias"]));
+      }
+    }
+  });
+  EXPECT_NE(load_error(p).find("obs_encoder.fc1.bias"), std::string::npos);
+}
+
+class PolicyRuntime : public ::testing::Test {
+ protected:
+  void load(const PolicyConfig& c) {
+    config_ = c;
+    path_ = temp_path("runtime.safetensors");
+    test::write_random_policy(config_, path_, 11);
+    model_ = PolicyModel::load(path_, config_);
+    std::filesystem::remove(path_);
+    frames_data_ = {test::random_field(config_, 1), test::random_field(config_, 2)};
+    frames_ = {frames_data_[0].data(), frames_data_[1].data()};
+  }
+  PolicyConfig config_;
+  std::string path_;
+  std::unique_ptr<const PolicyModel> model_;
+  std::vector<std::vector<float>> frames_data_;
+  std::vector<const float*> frames_;
+  SerialExecutor serial_;
+};
+
+TEST_F(PolicyRuntime, StepReturnsAChunkAndTheStepsToExecute) {
+  load(small_config());
+  PolicyData data(*model_);
+  ASSERT_TRUE(policy_step(*model_, data, frames_, 7, serial_).ok());
+  ASSERT_TRUE(data.has_action());
+  const auto D = static_cast<std::size_t>(config_.action_dim());
+  ASSERT_EQ(data.chunk().size(), 16 * D);
+  ASSERT_EQ(data.execute().size(), 8 * D);
+  EXPECT_EQ(data.execute().data(), data.chunk().data() + 1 * D);  // from step n_obs - 1
+  ASSERT_EQ(data.execute_decoded().size(), 8u);
+  const auto& norm = model_->weights().action_normalizer();
+  for (std::size_t i = 0; i < data.chunk().size(); ++i) {
+    const float y = data.normalized_chunk()[i];
+    ASSERT_TRUE(y >= -1.0f && y <= 1.0f) << i << " " << y;  // clip_sample on the last x0
+    const std::size_t d = i % D;
+    EXPECT_NEAR(data.chunk()[i], (y - norm.offset()[d]) / norm.scale()[d], 1e-6f);
+  }
+  // Decoded xyz and gripper are the chunk's values; rotations are orthonormal.
+  const ArmAction& a = data.decoded()[3];
+  EXPECT_EQ(a.xyz[1], data.chunk()[3 * D + 1]);
+  EXPECT_EQ(a.gripper, data.chunk()[3 * D + 9]);
+  double col = 0;
+  for (int r = 0; r < 3; ++r) col += double(a.rotation[3 * r]) * a.rotation[3 * r];
+  EXPECT_NEAR(col, 1.0, 1e-6);
+}
+
+TEST_F(PolicyRuntime, SameSeedSameActionsOtherSeedOtherActions) {
+  load(small_config());
+  PolicyData a(*model_), b(*model_);
+  ASSERT_TRUE(policy_step(*model_, a, frames_, 42, serial_).ok());
+  ASSERT_TRUE(policy_step(*model_, b, frames_, 42, serial_).ok());
+  const std::vector<float> first(a.chunk().begin(), a.chunk().end());
+  EXPECT_TRUE(std::equal(first.begin(), first.end(), b.chunk().begin()));
+  ASSERT_TRUE(policy_step(*model_, a, frames_, 42, serial_).ok());  // a re-run on used data
+  EXPECT_TRUE(std::equal(first.begin(), first.end(), a.chunk().begin()));
+  ASSERT_TRUE(policy_step(*model_, b, frames_, 43, serial_).ok());
+  EXPECT_FALSE(std::equal(first.begin(), first.end(), b.chunk().begin()));
+}
+
+TEST_F(PolicyRuntime, TwoThreadsGiveTheSameActionsAsOne) {
+  for (SamplerKind kind : {SamplerKind::kDdim, SamplerKind::kDdpm}) {
+    PolicyConfig c = small_config();
+    c.unet.down_dims = {64, 128};  // large enough for the parallel conv split
+    c.diffusion.sampler = kind;
+    c.threads = 2;
+    load(c);
+    PolicyData one(*model_), two(*model_);
+    ThreadPool pool(2);
+    ASSERT_TRUE(policy_step(*model_, one, frames_, 5, serial_).ok());
+    ASSERT_TRUE(policy_step(*model_, two, frames_, 5, pool).ok());
+    EXPECT_TRUE(std::equal(one.chunk().begin(), one.chunk().end(), two.chunk().begin()))
+        << sampler_name(kind);
+    EXPECT_TRUE(
+        std::equal(one.global_cond().begin(), one.global_cond().end(), two.global_cond().begin()));
+  }
+}
+
+TEST_F(PolicyRuntime, HundredStepsAllocateNothing) {
+  PolicyConfig c = PolicyConfig::cpu();
+  c.diffusion.num_inference_steps = 2;  // short schedule: the loop structure is the same
+  c.threads = 2;
+  load(c);
+  PolicyData data(*model_);
+  ThreadPool pool(2);
+  ASSERT_TRUE(policy_step(*model_, data, frames_, 0, pool).ok());  // warm-up
+  test::AllocCounter counter;
+  int ok = 0;
+  for (int i = 0; i < 100; ++i) {
+    frames_data_[i % 2][5] += 0.001f;  // a different observation each step
+    ok += policy_step(*model_, data, frames_, static_cast<std::uint64_t>(i), pool).ok();
+  }
+  EXPECT_EQ(counter.allocations(), 0u);
+  EXPECT_EQ(ok, 100);
+}
+
+TEST_F(PolicyRuntime, NonFiniteObservationGivesAnErrorAndNoAction) {
+  load(small_config());
+  PolicyData data(*model_);
+  ASSERT_TRUE(policy_step(*model_, data, frames_, 1, serial_).ok());
+  for (float bad :
+       {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    const float keep = frames_data_[1][777];
+    frames_data_[1][777] = bad;  // a semantic channel of the newest frame
+    const StepStatus s = policy_step(*model_, data, frames_, 1, serial_);
+    EXPECT_EQ(s.code, StepCode::kNonFiniteInput);
+    EXPECT_FALSE(data.has_action());
+    frames_data_[1][777] = keep;
+  }
+  frames_data_[0][2] = std::numeric_limits<float>::quiet_NaN();  // an x coordinate
+  EXPECT_EQ(policy_step(*model_, data, frames_, 1, serial_).code, StepCode::kNonFiniteInput);
+  EXPECT_FALSE(data.has_action());
+}
+
+TEST_F(PolicyRuntime, WrongFrameCountIsBadInput) {
+  load(small_config());
+  PolicyData data(*model_);
+  std::vector<const float*> one{frames_[0]};
+  EXPECT_EQ(policy_step(*model_, data, one, 1, serial_).code, StepCode::kBadInput);
+  std::vector<const float*> null{frames_[0], nullptr};
+  EXPECT_EQ(policy_step(*model_, data, null, 1, serial_).code, StepCode::kBadInput);
+  EXPECT_FALSE(data.has_action());
+}
+
+TEST_F(PolicyRuntime, PaddingModesDifferOnlyWhereNeighboursRunOut) {
+  PolicyConfig c = small_config();
+  c.encoder.sa1.nsample = 64;  // far more than the ~3 neighbours within 5 cm here
+  load(c);
+  PolicyData repeat(*model_);
+  repeat.encode(frames_, serial_);
+  const std::vector<float> a(repeat.global_cond().begin(), repeat.global_cond().end());
+  PolicyConfig m = c;
+  m.encoder.padding = kernels::BallQueryPadding::kMinusOne;
+  test::write_random_policy(m, path_, 11);  // same seed: same weights
+  auto model_m = PolicyModel::load(path_, m);
+  std::filesystem::remove(path_);
+  PolicyData minus(*model_m);
+  minus.encode(frames_, serial_);
+  bool differs = false;
+  for (std::size_t i = 0; i < a.size(); ++i) differs |= a[i] != minus.global_cond()[i];
+  EXPECT_TRUE(differs);
+}
+
+TEST_F(PolicyRuntime, ArenaReportsEveryBuffer) {
+  load(small_config());
+  PolicyData data(*model_);
+  const std::string report = data.arena().plan().report();
+  for (const char* name :
+       {"encoder0.grouped", "global_cond", "unet_work0", "unet_skip1", "action_chunk"}) {
+    EXPECT_NE(report.find(name), std::string::npos) << name;
+  }
+  // Encoder and U-Net scratch share bytes (disjoint lifetimes).
+  EXPECT_LT(data.arena().plan().scratch_high_water(), data.arena().plan().scratch_unshared_bytes());
+}
+
+}  // namespace
+}  // namespace gendp
