@@ -117,6 +117,7 @@ void Rasterizer::draw_triangle(const float* p0, const float* p1, const float* p2
     ey[k] = dx * kSubpixel;
     e_row[k] = dx * (py0 - Y[ea[k]]) - dy * (px0 - X[ea[k]]) + (top_left ? 0 : -1);
   }
+  std::int64_t fragments = 0;
   for (std::int64_t y = min_y; y <= max_y; ++y) {
     std::int64_t e0 = e_row[0], e1 = e_row[1], e2 = e_row[2];
     const double w_row = c + b * static_cast<double>(y);
@@ -124,6 +125,7 @@ void Rasterizer::draw_triangle(const float* p0, const float* p1, const float* p2
     std::uint32_t* trow = tri_.data() + y * w_;
     for (std::int64_t x = min_x; x <= max_x; ++x) {
       if ((e0 | e1 | e2) >= 0) {
+        ++fragments;
         const double w = std::min(w_hi, std::max(w_lo, w_row + a * static_cast<double>(x)));
         const float wf = static_cast<float>(w);
         if (wf > zrow[x]) {
@@ -140,6 +142,7 @@ void Rasterizer::draw_triangle(const float* p0, const float* p1, const float* p2
     e_row[2] += ey[2];
   }
   ++stats_.rasterised;
+  stats_.fragments += fragments;
 }
 
 void Rasterizer::render(const Scene& scene, const CameraModel& camera, const Lighting& lighting,

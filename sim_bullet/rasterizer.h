@@ -95,7 +95,9 @@ class Rasterizer {
 
   // Counts of the last render (for tests and benchmarks).
   struct Stats {
-    std::int64_t triangles_in = 0, culled = 0, clipped = 0, rasterised = 0, pixels_hit = 0;
+    std::int64_t triangles_in = 0, culled = 0, clipped = 0, rasterised = 0;
+    std::int64_t fragments = 0;   // pixel centres that passed a coverage test (before depth)
+    std::int64_t pixels_hit = 0;  // pixels showing a triangle after the depth test
   };
   const Stats& last_stats() const { return stats_; }
   const RasterizerConfig& config() const { return config_; }
