@@ -23,10 +23,10 @@ struct SceneBox {
 };
 
 struct FieldScene {
-  int width = 80, height = 60;
-  double fx = 80, fy = 80, cx = 39.5, cy = 29.5;
+  int width = 160, height = 120;
+  double fx = 160, fy = 160, cx = 79.5, cy = 59.5;
   double table_z = 0.03;
-  SceneBox box{{-0.05, 0.0, 0.03}, {0.05, 0.1, 0.13}};
+  SceneBox box{{-0.1, -0.05, 0.03}, {0.1, 0.15, 0.13}};
   std::vector<std::array<double, 3>> eyes = {
       {-0.6, -0.5, 0.45}, {0.6, -0.5, 0.45}, {-0.5, 0.6, 0.8}, {0.5, 0.6, 0.8}};
   std::array<double, 3> target = {0.0, 0.05, 0.05};
