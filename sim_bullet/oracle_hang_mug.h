@@ -1,0 +1,60 @@
+#pragma once
+// Privileged-state oracle for Hang Mug: reads the mug's and the tree's poses and key frames
+// and commands 10 Hz TCP targets through the task's controller:
+//   approach above the rim -> descend -> close (wait for the grasp) -> lift -> turn the mug
+//   and carry it so the handle opening sits beyond the branch tip, the handle plane across the
+//   branch -> slide the handle along the branch -> lower onto it -> open -> retreat -> settle.
+// Grasp modes (variety in the demonstrations): the rim is gripped opposite the handle
+// (mode 0) or 35 degrees to either side of that (modes 1, 2); the mode also varies the point
+// along the branch where the mug is hung. The grasp itself comes from the fingers' contacts
+// (and the robot's grasp assist, which only engages when both fingers touch the mug).
+#include <Eigen/Geometry>
+
+#include "sim_bullet/oracle_motion.h"
+#include "sim_bullet/task_hang_mug.h"
+
+namespace gendp::sim {
+
+class HangMugOracle {
+ public:
+  static constexpr int kNumGraspModes = 3;
+  HangMugOracle(HangMugTask& task, int grasp_mode);
+
+  // The next policy action (call once per policy step, before task.step).
+  Action10 next_action();
+  bool finished() const { return phase_ == Phase::kDone; }
+  const char* phase_name() const;
+  int grasp_mode() const { return mode_; }
+
+ private:
+  enum class Phase {
+    kPreGrasp,
+    kDescend,
+    kClose,
+    kLift,
+    kAbovePreHang,
+    kPreHang,
+    kThread,
+    kLower,
+    kOpen,
+    kRetreat,
+    kSettle,
+    kDone
+  };
+  void enter(Phase p);
+  Eigen::Isometry3d tcp_for_mug(const Eigen::Isometry3d& mug) const;
+
+  HangMugTask& task_;
+  int mode_;
+  Phase phase_ = Phase::kPreGrasp;
+  int phase_steps_ = 0;
+  MotionGenerator motion_;
+  Eigen::Isometry3d goal_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d grasp_tcp_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d mug_in_tcp_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d hang_mug_ = Eigen::Isometry3d::Identity();  // mug pose on the branch
+  Eigen::Vector3d branch_dir_ = Eigen::Vector3d::UnitX();
+  double lower_by_ = 0.0;
+};
+
+}  // namespace gendp::sim
