@@ -205,6 +205,8 @@ def link_inertial(prims, mass, visual_rpy):
     rho = mass / total
     tr = cov[0][0] + cov[1][1] + cov[2][2]
     inertia = [[rho * ((tr if i == j else 0.0) - cov[i][j]) for j in range(3)] for i in range(3)]
+    # Products of inertia that are zero by symmetry come out as rounding noise; drop it.
+    inertia = [[0.0 if abs(v) < 1e-12 else v for v in row] for row in inertia]
     return com, inertia
 
 
@@ -214,8 +216,10 @@ def link_inertial(prims, mass, visual_rpy):
 
 
 def fmt(x):
-    s = "%.6f" % x
-    return "0.000000" if s == "-0.000000" else s
+    """15 significant digits (pi / 2 to 1e-15), no negative zero."""
+    if abs(x) < 1e-15:
+        return "0"
+    return "%.15g" % x
 
 
 def write_obj(path, prims, name):

@@ -4,131 +4,131 @@
      simplified meshes; see README.md for where every number comes from. -->
 <robot name="panda">
   <link name="panda_link0">
-    <visual><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><geometry><mesh filename="meshes/link0.obj" scale="1 1 1"/></geometry></visual>
-      <collision><origin xyz="0.000000 0.000000 0.015000" rpy="0.000000 0.000000 0.000000"/><geometry><cylinder radius="0.100000" length="0.030000"/></geometry></collision>
-      <collision><origin xyz="0.000000 0.000000 0.090000" rpy="0.000000 0.000000 0.000000"/><geometry><cylinder radius="0.070000" length="0.120000"/></geometry></collision>
-    <inertial><origin xyz="0.000000 0.000000 0.064662" rpy="0.000000 0.000000 0.000000"/><mass value="2.920000"/>
-      <inertia ixx="1.0848e-02" ixy="4.4840e-21" ixz="2.4490e-19" iyy="1.0848e-02" iyz="-3.1848e-20" izz="9.5597e-03"/></inertial>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link0.obj" scale="1 1 1"/></geometry></visual>
+      <collision><origin xyz="0 0 0.015" rpy="0 0 0"/><geometry><cylinder radius="0.1" length="0.03"/></geometry></collision>
+      <collision><origin xyz="0 0 0.09" rpy="0 0 0"/><geometry><cylinder radius="0.07" length="0.12"/></geometry></collision>
+    <inertial><origin xyz="0 0 0.0646621621621622" rpy="0 0 0"/><mass value="2.92"/>
+      <inertia ixx="1.0848e-02" ixy="0.0000e+00" ixz="0.0000e+00" iyy="1.0848e-02" iyz="0.0000e+00" izz="9.5597e-03"/></inertial>
   </link>
   <link name="panda_link1">
-    <visual><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><geometry><mesh filename="meshes/link1.obj" scale="1 1 1"/></geometry></visual>
-      <collision><origin xyz="0.000000 0.000000 -0.127500" rpy="0.000000 0.000000 0.000000"/><geometry><cylinder radius="0.065000" length="0.125000"/></geometry></collision>
-      <collision><origin xyz="0.000000 0.000000 0.000000" rpy="-1.570796 0.000000 0.000000"/><geometry><cylinder radius="0.065000" length="0.140000"/></geometry></collision>
-    <inertial><origin xyz="0.000000 0.000000 -0.060142" rpy="0.000000 0.000000 0.000000"/><mass value="4.970000"/>
-      <inertia ixx="3.2665e-02" ixy="1.2295e-19" ixz="-1.3771e-19" iyy="3.1118e-02" iyz="9.5563e-20" izz="1.1927e-02"/></inertial>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link1.obj" scale="1 1 1"/></geometry></visual>
+      <collision><origin xyz="0 0 -0.1275" rpy="0 0 0"/><geometry><cylinder radius="0.065" length="0.125"/></geometry></collision>
+      <collision><origin xyz="0 0 0" rpy="-1.5707963267949 0 0"/><geometry><cylinder radius="0.065" length="0.14"/></geometry></collision>
+    <inertial><origin xyz="0 0 -0.0601415094339623" rpy="0 0 0"/><mass value="4.97"/>
+      <inertia ixx="3.2665e-02" ixy="0.0000e+00" ixz="0.0000e+00" iyy="3.1118e-02" iyz="0.0000e+00" izz="1.1927e-02"/></inertial>
   </link>
   <joint name="panda_joint1" type="revolute">
     <parent link="panda_link0"/><child link="panda_link1"/>
-    <origin xyz="0.000000 0.000000 0.333000" rpy="0.000000 0.000000 0.000000"/><axis xyz="0 0 1"/>
-    <limit lower="-2.897300" upper="2.897300" velocity="2.175000" effort="87.000000"/>
+    <origin xyz="0 0 0.333" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-2.8973" upper="2.8973" velocity="2.175" effort="87"/>
   </joint>
   <link name="panda_link2">
-    <visual><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><geometry><mesh filename="meshes/link2.obj" scale="1 1 1"/></geometry></visual>
-      <collision><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><geometry><cylinder radius="0.065000" length="0.140000"/></geometry></collision>
-      <collision><origin xyz="0.000000 -0.130000 0.000000" rpy="-1.570796 0.000000 0.000000"/><geometry><cylinder radius="0.060000" length="0.120000"/></geometry></collision>
-    <inertial><origin xyz="0.000000 -0.054871 0.000000" rpy="0.000000 0.000000 0.000000"/><mass value="0.650000"/>
-      <inertia ixx="4.2587e-03" ixy="5.5650e-20" ixz="-4.3300e-22" iyy="1.4941e-03" iyz="3.5387e-20" izz="4.0374e-03"/></inertial>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link2.obj" scale="1 1 1"/></geometry></visual>
+      <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.065" length="0.14"/></geometry></collision>
+      <collision><origin xyz="0 -0.13 0" rpy="-1.5707963267949 0 0"/><geometry><cylinder radius="0.06" length="0.12"/></geometry></collision>
+    <inertial><origin xyz="0 -0.0548705422569614 0" rpy="0 0 0"/><mass value="0.65"/>
+      <inertia ixx="4.2587e-03" ixy="0.0000e+00" ixz="0.0000e+00" iyy="1.4941e-03" iyz="0.0000e+00" izz="4.0374e-03"/></inertial>
   </link>
   <joint name="panda_joint2" type="revolute">
     <parent link="panda_link1"/><child link="panda_link2"/>
-    <origin xyz="0.000000 0.000000 0.000000" rpy="-1.570796 0.000000 0.000000"/><axis xyz="0 0 1"/>
-    <limit lower="-1.762800" upper="1.762800" velocity="2.175000" effort="87.000000"/>
+    <origin xyz="0 0 0" rpy="-1.5707963267949 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-1.7628" upper="1.7628" velocity="2.175" effort="87"/>
   </joint>
   <link name="panda_link3">
-    <visual><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><geometry><mesh filename="meshes/link3.obj" scale="1 1 1"/></geometry></visual>
-      <collision><origin xyz="0.000000 0.000000 -0.092500" rpy="0.000000 0.000000 0.000000"/><geometry><cylinder radius="0.060000" length="0.075000"/></geometry></collision>
-      <collision><origin xyz="-0.010000 0.000000 0.000000" rpy="0.000000 1.570796 0.000000"/><geometry><cylinder radius="0.055000" length="0.080000"/></geometry></collision>
-      <collision><origin xyz="0.082500 0.000000 0.000000" rpy="-1.570796 0.000000 0.000000"/><geometry><cylinder radius="0.060000" length="0.130000"/></geometry></collision>
-    <inertial><origin xyz="0.036929 0.000000 -0.025485" rpy="0.000000 0.000000 0.000000"/><mass value="3.230000"/>
-      <inertia ixx="1.1463e-02" ixy="-1.5669e-19" ixz="-3.0398e-03" iyy="1.6666e-02" iyz="-1.0750e-19" izz="1.2324e-02"/></inertial>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link3.obj" scale="1 1 1"/></geometry></visual>
+      <collision><origin xyz="0 0 -0.0925" rpy="0 0 0"/><geometry><cylinder radius="0.06" length="0.075"/></geometry></collision>
+      <collision><origin xyz="-0.01 0 0" rpy="0 1.5707963267949 0"/><geometry><cylinder radius="0.055" length="0.08"/></geometry></collision>
+      <collision><origin xyz="0.0825 0 0" rpy="-1.5707963267949 0 0"/><geometry><cylinder radius="0.06" length="0.13"/></geometry></collision>
+    <inertial><origin xyz="0.0369285714285714 0 -0.025484693877551" rpy="0 0 0"/><mass value="3.23"/>
+      <inertia ixx="1.1463e-02" ixy="0.0000e+00" ixz="-3.0398e-03" iyy="1.6666e-02" iyz="0.0000e+00" izz="1.2324e-02"/></inertial>
   </link>
   <joint name="panda_joint3" type="revolute">
     <parent link="panda_link2"/><child link="panda_link3"/>
-    <origin xyz="0.000000 -0.316000 0.000000" rpy="1.570796 0.000000 0.000000"/><axis xyz="0 0 1"/>
-    <limit lower="-2.897300" upper="2.897300" velocity="2.175000" effort="87.000000"/>
+    <origin xyz="0 -0.316 0" rpy="1.5707963267949 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-2.8973" upper="2.8973" velocity="2.175" effort="87"/>
   </joint>
   <link name="panda_link4">
-    <visual><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><geometry><mesh filename="meshes/link4.obj" scale="1 1 1"/></geometry></visual>
-      <collision><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><geometry><cylinder radius="0.060000" length="0.130000"/></geometry></collision>
-      <collision><origin xyz="-0.045000 0.000000 0.000000" rpy="0.000000 1.570796 0.000000"/><geometry><cylinder radius="0.055000" length="0.030000"/></geometry></collision>
-      <collision><origin xyz="-0.082500 0.127500 0.000000" rpy="-1.570796 0.000000 0.000000"/><geometry><cylinder radius="0.060000" length="0.125000"/></geometry></collision>
-    <inertial><origin xyz="-0.040851 0.056877 0.000000" rpy="0.000000 0.000000 0.000000"/><mass value="3.590000"/>
-      <inertia ixx="2.2241e-02" ixy="8.5042e-03" ixz="1.4054e-19" iyy="1.2506e-02" iyz="-2.8195e-19" izz="2.6723e-02"/></inertial>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link4.obj" scale="1 1 1"/></geometry></visual>
+      <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.06" length="0.13"/></geometry></collision>
+      <collision><origin xyz="-0.045 0 0" rpy="0 1.5707963267949 0"/><geometry><cylinder radius="0.055" length="0.03"/></geometry></collision>
+      <collision><origin xyz="-0.0825 0.1275 0" rpy="-1.5707963267949 0 0"/><geometry><cylinder radius="0.06" length="0.125"/></geometry></collision>
+    <inertial><origin xyz="-0.0408513011152416 0.0568773234200744 0" rpy="0 0 0"/><mass value="3.59"/>
+      <inertia ixx="2.2241e-02" ixy="8.5042e-03" ixz="0.0000e+00" iyy="1.2506e-02" iyz="0.0000e+00" izz="2.6723e-02"/></inertial>
   </link>
   <joint name="panda_joint4" type="revolute">
     <parent link="panda_link3"/><child link="panda_link4"/>
-    <origin xyz="0.082500 0.000000 0.000000" rpy="1.570796 0.000000 0.000000"/><axis xyz="0 0 1"/>
-    <limit lower="-3.071800" upper="-0.069800" velocity="2.175000" effort="87.000000"/>
+    <origin xyz="0.0825 0 0" rpy="1.5707963267949 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3.0718" upper="-0.0698" velocity="2.175" effort="87"/>
   </joint>
   <link name="panda_link5">
-    <visual><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><geometry><mesh filename="meshes/link5.obj" scale="1 1 1"/></geometry></visual>
-      <collision><origin xyz="0.000000 0.000000 -0.157500" rpy="0.000000 0.000000 0.000000"/><geometry><cylinder radius="0.060000" length="0.185000"/></geometry></collision>
-      <collision><origin xyz="0.000000 0.000000 0.000000" rpy="-1.570796 0.000000 0.000000"/><geometry><cylinder radius="0.060000" length="0.130000"/></geometry></collision>
-    <inertial><origin xyz="0.000000 0.000000 -0.092500" rpy="0.000000 0.000000 0.000000"/><mass value="1.230000"/>
-      <inertia ixx="1.1265e-02" ixy="1.1401e-21" ixz="-8.0116e-22" iyy="1.1002e-02" iyz="-1.0860e-19" izz="2.4521e-03"/></inertial>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link5.obj" scale="1 1 1"/></geometry></visual>
+      <collision><origin xyz="0 0 -0.1575" rpy="0 0 0"/><geometry><cylinder radius="0.06" length="0.185"/></geometry></collision>
+      <collision><origin xyz="0 0 0" rpy="-1.5707963267949 0 0"/><geometry><cylinder radius="0.06" length="0.13"/></geometry></collision>
+    <inertial><origin xyz="0 0 -0.0925" rpy="0 0 0"/><mass value="1.23"/>
+      <inertia ixx="1.1265e-02" ixy="0.0000e+00" ixz="0.0000e+00" iyy="1.1002e-02" iyz="0.0000e+00" izz="2.4521e-03"/></inertial>
   </link>
   <joint name="panda_joint5" type="revolute">
     <parent link="panda_link4"/><child link="panda_link5"/>
-    <origin xyz="-0.082500 0.384000 0.000000" rpy="-1.570796 0.000000 0.000000"/><axis xyz="0 0 1"/>
-    <limit lower="-2.897300" upper="2.897300" velocity="2.610000" effort="12.000000"/>
+    <origin xyz="-0.0825 0.384 0" rpy="-1.5707963267949 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-2.8973" upper="2.8973" velocity="2.61" effort="12"/>
   </joint>
   <link name="panda_link6">
-    <visual><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><geometry><mesh filename="meshes/link6.obj" scale="1 1 1"/></geometry></visual>
-      <collision><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><geometry><cylinder radius="0.055000" length="0.120000"/></geometry></collision>
-      <collision><origin xyz="0.072500 0.000000 0.000000" rpy="0.000000 1.570796 0.000000"/><geometry><cylinder radius="0.045000" length="0.035000"/></geometry></collision>
-      <collision><origin xyz="0.088000 0.000000 0.000000" rpy="-1.570796 0.000000 0.000000"/><geometry><cylinder radius="0.050000" length="0.100000"/></geometry></collision>
-    <inertial><origin xyz="0.039683 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><mass value="1.670000"/>
-      <inertia ixx="2.7857e-03" ixy="-8.0708e-20" ixz="-3.2730e-20" iyy="5.5927e-03" iyz="-7.5676e-21" izz="5.3233e-03"/></inertial>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link6.obj" scale="1 1 1"/></geometry></visual>
+      <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.12"/></geometry></collision>
+      <collision><origin xyz="0.0725 0 0" rpy="0 1.5707963267949 0"/><geometry><cylinder radius="0.045" length="0.035"/></geometry></collision>
+      <collision><origin xyz="0.088 0 0" rpy="-1.5707963267949 0 0"/><geometry><cylinder radius="0.05" length="0.1"/></geometry></collision>
+    <inertial><origin xyz="0.0396833302869677 0 0" rpy="0 0 0"/><mass value="1.67"/>
+      <inertia ixx="2.7857e-03" ixy="0.0000e+00" ixz="0.0000e+00" iyy="5.5927e-03" iyz="0.0000e+00" izz="5.3233e-03"/></inertial>
   </link>
   <joint name="panda_joint6" type="revolute">
     <parent link="panda_link5"/><child link="panda_link6"/>
-    <origin xyz="0.000000 0.000000 0.000000" rpy="1.570796 0.000000 0.000000"/><axis xyz="0 0 1"/>
-    <limit lower="-0.017500" upper="3.752500" velocity="2.610000" effort="12.000000"/>
+    <origin xyz="0 0 0" rpy="1.5707963267949 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-0.0175" upper="3.7525" velocity="2.61" effort="12"/>
   </joint>
   <link name="panda_link7">
-    <visual><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><geometry><mesh filename="meshes/link7.obj" scale="1 1 1"/></geometry></visual>
-      <collision><origin xyz="0.000000 0.000000 0.076000" rpy="0.000000 0.000000 0.000000"/><geometry><cylinder radius="0.050000" length="0.062000"/></geometry></collision>
-      <collision><origin xyz="0.065000 0.000000 0.075000" rpy="0.000000 1.570796 0.000000"/><geometry><cylinder radius="0.020000" length="0.030000"/></geometry></collision>
-    <inertial><origin xyz="0.004671 0.000000 0.075928" rpy="0.000000 0.000000 0.000000"/><mass value="0.740000"/>
-      <inertia ixx="6.5497e-04" ixy="-5.4611e-21" ixz="3.2079e-06" iyy="8.6221e-04" iyz="1.3102e-22" izz="1.0665e-03"/></inertial>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link7.obj" scale="1 1 1"/></geometry></visual>
+      <collision><origin xyz="0 0 0.076" rpy="0 0 0"/><geometry><cylinder radius="0.05" length="0.062"/></geometry></collision>
+      <collision><origin xyz="0.065 0 0.075" rpy="0 1.5707963267949 0"/><geometry><cylinder radius="0.02" length="0.03"/></geometry></collision>
+    <inertial><origin xyz="0.00467065868263473 0 0.0759281437125748" rpy="0 0 0"/><mass value="0.74"/>
+      <inertia ixx="6.5497e-04" ixy="0.0000e+00" ixz="3.2079e-06" iyy="8.6221e-04" iyz="0.0000e+00" izz="1.0665e-03"/></inertial>
   </link>
   <joint name="panda_joint7" type="revolute">
     <parent link="panda_link6"/><child link="panda_link7"/>
-    <origin xyz="0.088000 0.000000 0.000000" rpy="1.570796 0.000000 0.000000"/><axis xyz="0 0 1"/>
-    <limit lower="-2.897300" upper="2.897300" velocity="2.610000" effort="12.000000"/>
+    <origin xyz="0.088 0 0" rpy="1.5707963267949 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-2.8973" upper="2.8973" velocity="2.61" effort="12"/>
   </joint>
   <link name="panda_link8"><inertial><origin xyz="0 0 0"/><mass value="0.001"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial></link>
-  <joint name="panda_joint8" type="fixed"><parent link="panda_link7"/><child link="panda_link8"/><origin xyz="0.000000 0.000000 0.107000" rpy="0.000000 0.000000 0.000000"/></joint>
+  <joint name="panda_joint8" type="fixed"><parent link="panda_link7"/><child link="panda_link8"/><origin xyz="0 0 0.107" rpy="0 0 0"/></joint>
   <link name="panda_hand">
-    <visual><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><geometry><mesh filename="meshes/hand.stl" scale="1 1 1"/></geometry></visual>
-      <collision><origin xyz="0.000000 0.000000 0.029000" rpy="0.000000 0.000000 0.000000"/><geometry><box size="0.060000 0.200000 0.058000"/></geometry></collision>
-    <inertial><origin xyz="0.000000 0.000000 0.027842" rpy="0.000000 0.000000 0.000000"/><mass value="0.730000"/>
-      <inertia ixx="2.6254e-03" ixy="0.0000e+00" ixz="0.0000e+00" iyy="3.9795e-04" iyz="1.3724e-19" izz="2.6392e-03"/></inertial>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/hand.stl" scale="1 1 1"/></geometry></visual>
+      <collision><origin xyz="0 0 0.029" rpy="0 0 0"/><geometry><box size="0.06 0.2 0.058"/></geometry></collision>
+    <inertial><origin xyz="0 0 0.0278423586040915" rpy="0 0 0"/><mass value="0.73"/>
+      <inertia ixx="2.6254e-03" ixy="0.0000e+00" ixz="0.0000e+00" iyy="3.9795e-04" iyz="0.0000e+00" izz="2.6392e-03"/></inertial>
   </link>
-  <joint name="panda_hand_joint" type="fixed"><parent link="panda_link8"/><child link="panda_hand"/><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 -0.785398"/></joint>
+  <joint name="panda_hand_joint" type="fixed"><parent link="panda_link8"/><child link="panda_hand"/><origin xyz="0 0 0" rpy="0 0 -0.785398163397448"/></joint>
   <link name="panda_leftfinger">
-    <visual><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 0.000000"/><geometry><mesh filename="meshes/finger.stl" scale="1 1 1"/></geometry></visual>
-      <collision><origin xyz="0.000000 0.009000 0.027000" rpy="0.000000 0.000000 0.000000"/><geometry><box size="0.022000 0.018000 0.054000"/></geometry></collision>
-    <inertial><origin xyz="0.000000 0.009000 0.025987" rpy="0.000000 0.000000 0.000000"/><mass value="0.015000"/>
-      <inertia ixx="3.7886e-06" ixy="1.3132e-23" ixz="1.7102e-22" iyy="4.0030e-06" iyz="-1.7713e-23" izz="9.9554e-07"/></inertial>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/finger.stl" scale="1 1 1"/></geometry></visual>
+      <collision><origin xyz="0 0.009 0.027" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.054"/></geometry></collision>
+    <inertial><origin xyz="0 0.009 0.0259874751645378" rpy="0 0 0"/><mass value="0.015"/>
+      <inertia ixx="3.7886e-06" ixy="0.0000e+00" ixz="0.0000e+00" iyy="4.0030e-06" iyz="0.0000e+00" izz="9.9554e-07"/></inertial>
   </link>
   <joint name="panda_finger_joint1" type="prismatic">
     <parent link="panda_hand"/><child link="panda_leftfinger"/>
-    <origin xyz="0.000000 0.000000 0.058400" rpy="0.000000 0.000000 0.000000"/><axis xyz="0 1 0"/>
+    <origin xyz="0 0 0.0584" rpy="0 0 0"/><axis xyz="0 1 0"/>
     <limit lower="0.0" upper="0.04" velocity="0.2" effort="20.0"/>
   </joint>
   <link name="panda_rightfinger">
-    <visual><origin xyz="0.000000 0.000000 0.000000" rpy="0.000000 0.000000 3.141593"/><geometry><mesh filename="meshes/finger.stl" scale="1 1 1"/></geometry></visual>
-      <collision><origin xyz="0.000000 -0.009000 0.027000" rpy="0.000000 0.000000 3.141593"/><geometry><box size="0.022000 0.018000 0.054000"/></geometry></collision>
-    <inertial><origin xyz="0.000000 -0.009000 0.025987" rpy="0.000000 0.000000 0.000000"/><mass value="0.015000"/>
-      <inertia ixx="3.7886e-06" ixy="3.9396e-23" ixz="-1.7102e-22" iyy="4.0030e-06" iyz="1.7713e-23" izz="9.9554e-07"/></inertial>
+    <visual><origin xyz="0 0 0" rpy="0 0 3.14159265358979"/><geometry><mesh filename="meshes/finger.stl" scale="1 1 1"/></geometry></visual>
+      <collision><origin xyz="0 -0.009 0.027" rpy="0 0 3.14159265358979"/><geometry><box size="0.022 0.018 0.054"/></geometry></collision>
+    <inertial><origin xyz="0 -0.009 0.0259874751645378" rpy="0 0 0"/><mass value="0.015"/>
+      <inertia ixx="3.7886e-06" ixy="0.0000e+00" ixz="0.0000e+00" iyy="4.0030e-06" iyz="0.0000e+00" izz="9.9554e-07"/></inertial>
   </link>
   <joint name="panda_finger_joint2" type="prismatic">
     <parent link="panda_hand"/><child link="panda_rightfinger"/>
-    <origin xyz="0.000000 0.000000 0.058400" rpy="0.000000 0.000000 0.000000"/><axis xyz="0 -1 0"/>
+    <origin xyz="0 0 0.0584" rpy="0 0 0"/><axis xyz="0 -1 0"/>
     <limit lower="0.0" upper="0.04" velocity="0.2" effort="20.0"/>
     <mimic joint="panda_finger_joint1" multiplier="1" offset="0"/>
   </joint>
   <link name="panda_tcp"><inertial><origin xyz="0 0 0"/><mass value="0.001"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial></link>
-  <joint name="panda_tcp_joint" type="fixed"><parent link="panda_hand"/><child link="panda_tcp"/><origin xyz="0.000000 0.000000 0.103400" rpy="0.000000 0.000000 0.000000"/></joint>
+  <joint name="panda_tcp_joint" type="fixed"><parent link="panda_hand"/><child link="panda_tcp"/><origin xyz="0 0 0.1034" rpy="0 0 0"/></joint>
 </robot>
