@@ -31,7 +31,7 @@ struct SemanticFieldConfig {
   // Static capacity for the candidates that enter the surface filter and FPS (after the
   // voxel downsample and the robot exclusion). A frame with more is down-selected
   // deterministically (an even stride over the voxel order) and counted in the stats.
-  std::int64_t candidate_capacity = 60000;
+  std::int64_t candidate_capacity = 131072;
   std::int64_t robot_cloud_capacity = 16384;  // most robot points per step
   // When set, a step with a missing view (null depth) returns kMissingView and writes
   // nothing; otherwise the view is left out of that step and counted.

@@ -26,6 +26,7 @@ BlockScratch carve(float* s, int num_views) {
 
 // Validity, weights and fused distance of one block; identical code for both paths.
 // Returns nothing; writes w (V x B), distance and valid count per point.
+template <bool kWeights>
 void weigh_block(const FieldViewInput* views, int num_views, float mu, std::int64_t n,
                  const BlockScratch& s, float* distance, std::int32_t* count_out,
                  std::int32_t* counts) {
@@ -41,7 +42,7 @@ void weigh_block(const FieldViewInput* views, int num_views, float mu, std::int6
         if (dp > 0.0f && zc > 0.0f && dist > -mu) {
           ++count;
           dsum += std::min(std::max(dist, -mu), mu);
-          w = std::exp(std::min(mu - std::fabs(dist), 0.0f) / mu);
+          if constexpr (kWeights) w = std::exp(std::min(mu - std::fabs(dist), 0.0f) / mu);
         }
       }
       s.w[j] = w;  // 0 for an invalid view: nothing is sampled from it
@@ -101,9 +102,12 @@ void run(const FieldViewInput* views, int num_views, int dim, float mu, PointsVi
         project_points_ref(views[v].projection, views[v].depth, blk, pp);
       }
     }
-    weigh_block(views, num_views, mu, n, s, out.distance + b0,
-                out.valid_views ? out.valid_views + b0 : nullptr, counts);
-    if (!out.features || dim <= 0) continue;
+    std::int32_t* count_out = out.valid_views ? out.valid_views + b0 : nullptr;
+    if (!out.features || dim <= 0) {  // distance only: the weights are not needed
+      weigh_block<false>(views, num_views, mu, n, s, out.distance + b0, count_out, counts);
+      continue;
+    }
+    weigh_block<true>(views, num_views, mu, n, s, out.distance + b0, count_out, counts);
     for (std::int64_t i = 0; i < n; ++i) {
       float* o = out.features + (b0 + i) * dim;
       if (counts[i] == 0) {
