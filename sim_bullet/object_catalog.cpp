@@ -432,19 +432,20 @@ ObjectInstance import_obj(const std::string& obj_path, const std::string& labels
     kf.bottom_centre = {body[0], body[1], lo[2]};
     kf.rim_centre = {body[0], body[1], hi[2]};
     kf.height = hi[2] - lo[2];
-    double far = -1;
-    Vec3 grasp = kf.handle_centre;
-    for (const Vec3& v : part_vertices(mesh, kPartMugHandle)) {
-      const double d = std::hypot(v[0] - body[0], v[1] - body[1]);
-      if (d > far) far = d, grasp = v;
-    }
-    // Approach towards the body axis, horizontally.
-    Vec3 approach = {body[0] - grasp[0], body[1] - grasp[1], 0};
+    // Approach horizontally from the handle's centroid towards the body axis; the grasp
+    // point is the handle's outermost extent along that line.
+    Vec3 approach = {body[0] - kf.handle_centre[0], body[1] - kf.handle_centre[1], 0};
     const double an = std::hypot(approach[0], approach[1]);
-    if (an > 0)
-      approach = {approach[0] / an, approach[1] / an, 0};
-    else
-      approach = {-1, 0, 0};
+    if (!(an > 0)) obj_fail(labels_path, 0, "mug handle centroid lies on the body axis");
+    approach = {approach[0] / an, approach[1] / an, 0};
+    double extent = 0, far = 0;
+    for (const Vec3& v : part_vertices(mesh, kPartMugHandle)) {
+      extent = std::max(extent, -((v[0] - kf.handle_centre[0]) * approach[0] +
+                                  (v[1] - kf.handle_centre[1]) * approach[1]));
+      far = std::max(far, std::hypot(v[0] - body[0], v[1] - body[1]));
+    }
+    const Vec3 grasp = {kf.handle_centre[0] - extent * approach[0],
+                        kf.handle_centre[1] - extent * approach[1], kf.handle_centre[2]};
     const Vec3 y = {approach[1], -approach[0], 0};  // closing axis: x (up) x y = approach
     kf.handle_grasp.r = {0, y[0], approach[0], 0, y[1], approach[1], 1, y[2], approach[2]};
     kf.handle_grasp.t = grasp;
