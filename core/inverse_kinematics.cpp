@@ -5,11 +5,11 @@
 #include <limits>
 
 #include "core/init_error.h"
+#include "kernels/philox.h"
 
 namespace gendp {
 namespace {
 
-using Vec7 = Eigen::Matrix<double, kIkArmDof, 1>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Jac = Eigen::Matrix<double, 6, kIkArmDof>;
 
@@ -20,6 +20,12 @@ void require(bool ok, const char* field, const char* rule) {
 bool finite(double v) {
   return std::isfinite(v);
 }
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr std::uint64_t kRestartSeed = 0x1c0ffee;
+
+// Regularisation of the nullspace projector (see solve()).
+constexpr double kProjectorEps = 1e-12;
 
 }  // namespace
 
@@ -38,6 +44,7 @@ void IkConfig::validate() const {
   require(finite(max_step) && max_step > 0, "max_step", "must be finite and > 0");
   require(finite(nullspace_gain) && nullspace_gain >= 0 && nullspace_gain <= 1, "nullspace_gain",
           "must be in [0, 1]");
+  require(restarts >= 0 && restarts <= 64, "restarts", "must be in [0, 64]");
 }
 
 InverseKinematics::InverseKinematics(const RobotModel& model, const std::string& tcp_link,
@@ -87,33 +94,11 @@ IkResult InverseKinematics::solve(const Eigen::Isometry3d& base, const Eigen::Ve
   return solve(base, target_xyz, rot6d_to_matrix(target_rot6d), q_seed, q_out, q_rest);
 }
 
-IkResult InverseKinematics::solve(const Eigen::Isometry3d& base, const Eigen::Vector3d& target_xyz,
-                                  const Eigen::Matrix3d& target_rotation,
-                                  std::span<const double> q_seed, std::span<double> q_out,
-                                  std::span<const double> q_rest) {
-  IkResult result;
-  const auto n = static_cast<std::size_t>(model_->num_positions());
-  if (q_seed.size() != n || q_out.size() != n || (!q_rest.empty() && q_rest.size() != n)) {
-    result.status = {StepCode::kBadInput, "ik: q size != model positions"};
-    return result;
-  }
-  if (!target_xyz.allFinite() || !target_rotation.allFinite() || !base.matrix().allFinite()) {
-    result.status = {StepCode::kNonFiniteInput, "ik: target or base pose"};
-    return result;
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(q_seed[i]) || (!q_rest.empty() && !std::isfinite(q_rest[i]))) {
-      result.status = {StepCode::kNonFiniteInput, "ik: seed or rest configuration"};
-      return result;
-    }
-  }
-  std::copy(q_seed.begin(), q_seed.end(), q_work_.begin());
-  Vec7 q, rest;
-  for (int i = 0; i < kIkArmDof; ++i) {
-    q[i] = std::clamp(q_seed[arm_[i]], lower_[i], upper_[i]);
-    rest[i] = std::clamp(q_rest.empty() ? q_seed[arm_[i]] : q_rest[arm_[i]], lower_[i], upper_[i]);
-  }
-
+InverseKinematics::Attempt InverseKinematics::descend(const Eigen::Isometry3d& base,
+                                                      const Eigen::Vector3d& target_xyz,
+                                                      const Eigen::Matrix3d& target_rotation,
+                                                      Vec7 q, const Vec7& rest) {
+  bool converged = false;
   const double w = config_.rotation_weight;
   double lambda = config_.damping;
   Vec7 best_q = q;
@@ -149,7 +134,7 @@ IkResult InverseKinematics::solve(const Eigen::Isometry3d& base, const Eigen::Ve
       e.tail<3>() = back.angle() * back.axis();
     }
     if (best_pos <= config_.position_tolerance && best_rot <= config_.rotation_tolerance) {
-      result.converged = true;
+      converged = true;
       break;
     }
     if (iteration >= config_.max_iterations) break;
@@ -175,9 +160,17 @@ IkResult InverseKinematics::solve(const Eigen::Isometry3d& base, const Eigen::Ve
       const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(a);
       const Eigen::Matrix<double, kIkArmDof, 6> pinv =
           jm.transpose() * ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity());
+      // Nullspace projector from a (nearly) undamped inverse: its eigenvalues eps / (s^2 + eps)
+      // stay in [0, 1] even at singularities, and unlike the damped one it does not leak the
+      // rest-pose pull into the task (which would leave a residual error).
+      const Eigen::Matrix<double, 6, 6> a0 =
+          jm * jm.transpose() + kProjectorEps * Eigen::Matrix<double, 6, 6>::Identity();
       const Eigen::Matrix<double, kIkArmDof, kIkArmDof> null =
-          Eigen::Matrix<double, kIkArmDof, kIkArmDof>::Identity() - pinv * jm;
-      dq = pinv * e + null * (config_.nullspace_gain * (rest - q));
+          Eigen::Matrix<double, kIkArmDof, kIkArmDof>::Identity() -
+          jm.transpose() * Eigen::LDLT<Eigen::Matrix<double, 6, 6>>(a0).solve(jm);
+      // The rest pull shrinks with the damping: after a rejected step it must not repeat the
+      // same (second-order) error increase at every retry.
+      dq = pinv * e + null * (config_.nullspace_gain * (config_.damping / lambda) * (rest - q));
       bool changed = false;
       for (int i = 0; i < kIkArmDof; ++i) {
         if (frozen[i]) {
@@ -199,11 +192,71 @@ IkResult InverseKinematics::solve(const Eigen::Isometry3d& base, const Eigen::Ve
     q = (q + dq).cwiseMax(lower_).cwiseMin(upper_);
   }
 
+  return {best_q, best_pos, best_rot, iteration, converged};
+}
+
+IkResult InverseKinematics::solve(const Eigen::Isometry3d& base, const Eigen::Vector3d& target_xyz,
+                                  const Eigen::Matrix3d& target_rotation,
+                                  std::span<const double> q_seed, std::span<double> q_out,
+                                  std::span<const double> q_rest) {
+  IkResult result;
+  const auto n = static_cast<std::size_t>(model_->num_positions());
+  if (q_seed.size() != n || q_out.size() != n || (!q_rest.empty() && q_rest.size() != n)) {
+    result.status = {StepCode::kBadInput, "ik: q size != model positions"};
+    return result;
+  }
+  if (!target_xyz.allFinite() || !target_rotation.allFinite() || !base.matrix().allFinite()) {
+    result.status = {StepCode::kNonFiniteInput, "ik: target or base pose"};
+    return result;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(q_seed[i]) || (!q_rest.empty() && !std::isfinite(q_rest[i]))) {
+      result.status = {StepCode::kNonFiniteInput, "ik: seed or rest configuration"};
+      return result;
+    }
+  }
+  std::copy(q_seed.begin(), q_seed.end(), q_work_.begin());
+  Vec7 q, rest;
+  for (int i = 0; i < kIkArmDof; ++i) {
+    q[i] = std::clamp(q_seed[arm_[i]], lower_[i], upper_[i]);
+    rest[i] = std::clamp(q_rest.empty() ? q_seed[arm_[i]] : q_rest[arm_[i]], lower_[i], upper_[i]);
+  }
+
+  Attempt best = descend(base, target_xyz, target_rotation, q, rest);
+  int iterations = best.iterations;
+  // Restarts (only when the seed's basin fails): the centre of the limits, then
+  // deterministic Philox perturbations of the seed by up to +-25 % of each joint's range.
+  for (int k = 0; k < config_.restarts && !best.converged; ++k) {
+    Vec7 start = q;
+    if (k == 0) {
+      for (int i = 0; i < kIkArmDof; ++i) {
+        if (std::isfinite(lower_[i]) && std::isfinite(upper_[i]))
+          start[i] = 0.5 * (lower_[i] + upper_[i]);
+      }
+    } else {
+      std::array<std::uint32_t, kIkArmDof> words{};
+      kernels::philox_uint32(kRestartSeed, static_cast<std::uint64_t>(k), 0, words);
+      for (int i = 0; i < kIkArmDof; ++i) {
+        const double range = std::isfinite(upper_[i] - lower_[i]) ? upper_[i] - lower_[i] : 2 * kPi;
+        const double u = (static_cast<double>(words[i]) + 0.5) * 0x1p-32;  // (0, 1)
+        start[i] = std::clamp(q[i] + (u - 0.5) * 0.5 * range, lower_[i], upper_[i]);
+      }
+    }
+    const Attempt a = descend(base, target_xyz, target_rotation, start, rest);
+    iterations += a.iterations;
+    const double w2 = config_.rotation_weight * config_.rotation_weight;
+    if (a.converged ||
+        a.pos * a.pos + w2 * a.rot * a.rot < best.pos * best.pos + w2 * best.rot * best.rot) {
+      best = a;
+    }
+  }
+  const Vec7& best_q = best.q;
   for (int i = 0; i < kIkArmDof; ++i) q_work_[arm_[i]] = best_q[i];
   std::copy(q_work_.begin(), q_work_.end(), q_out.begin());
-  result.iterations = iteration;
-  result.position_error = best_pos;
-  result.rotation_error = best_rot;
+  result.converged = best.converged;
+  result.iterations = iterations;
+  result.position_error = best.pos;
+  result.rotation_error = best.rot;
   return result;
 }
 

@@ -17,6 +17,12 @@
 // Other positions of the model (the fingers) are copied from the seed. Joint limits are
 // always respected: every returned q is within [lower, upper].
 //
+// Restarts: a descent from the seed can stall with joints pinned at their limits. If it does
+// not converge, up to `restarts` more descents start from the centre of the limits and then
+// from deterministic (Philox, fixed key) perturbations of the seed by up to +-25 % of each
+// joint's range; the first that converges, else the one with the least error, is returned.
+// Iterations are bounded by (1 + restarts) * max_iterations; the rest pose stays the seed.
+//
 // The solver owns its workspace (RobotData), so solve() is not const and one solver serves
 // one thread; it allocates nothing per call. Errors at init (InitError): the TCP link is
 // missing, the chain from the root to it does not have exactly 7 moving joints, a config
@@ -45,6 +51,9 @@ struct IkConfig {
   double rotation_weight = 0.3;      // m per rad in the task-space error
   double max_step = 0.2;             // rad per iteration and joint
   double nullspace_gain = 0.05;
+  // Extra descents when the one from the seed does not converge (see solve()); 0 = never
+  // leave the seed's basin (a tracking controller may prefer that).
+  int restarts = 4;
   void validate() const;  // InitError naming the field
 };
 
@@ -79,6 +88,17 @@ class InverseKinematics {
   Eigen::Isometry3d tcp_pose(const Eigen::Isometry3d& base, std::span<const double> q);
 
  private:
+  using Vec7 = Eigen::Matrix<double, kIkArmDof, 1>;
+  struct Attempt {
+    Vec7 q;
+    double pos = 0, rot = 0;
+    int iterations = 0;
+    bool converged = false;
+  };
+  // One damped-least-squares descent from `q` (within limits).
+  Attempt descend(const Eigen::Isometry3d& base, const Eigen::Vector3d& target_xyz,
+                  const Eigen::Matrix3d& target_rotation, Vec7 q, const Vec7& rest);
+
   const RobotModel* model_;
   IkConfig config_;
   int tcp_link_ = -1;

@@ -89,7 +89,8 @@ TEST_F(PandaIk, ReachesAGridOfTabletopTargetsWithin2mmAnd1Degree) {
       "[ IK grid ] %d/%d targets within 2 mm / 1 deg (%.1f %%); worst %.3g mm, %.3g "
       "deg; max iterations %d\n",
       success, total, 100.0 * success / total, worst_pos * 1e3, worst_ang / kDeg, worst_iterations);
-  EXPECT_GE(success, 0.98 * total);
+  EXPECT_EQ(success, total);
+  EXPECT_LE(worst_iterations, 60);
 }
 
 TEST_F(PandaIk, ReachesPosesOfRandomConfigurationsFromTheReadyPose) {
@@ -127,7 +128,7 @@ TEST_F(PandaIk, ReachesPosesOfRandomConfigurationsFromTheReadyPose) {
       "[ IK random ] %d/%d reachable poses within 2 mm / 1 deg (%.1f %%); worst %.3g "
       "mm, %.3g deg\n",
       success, total, 100.0 * success / total, worst_pos * 1e3, worst_ang / kDeg);
-  EXPECT_GE(success, 0.9 * total);
+  EXPECT_GE(success, 0.99 * total);
 }
 
 TEST_F(PandaIk, TracksAPathWithoutJumps) {
@@ -153,6 +154,14 @@ TEST_F(PandaIk, UnreachableTargetsStayWithinLimitsAndReportFailure) {
   EXPECT_FALSE(r.converged);
   EXPECT_TRUE(within_limits(q));
   EXPECT_GT(r.position_error, 0.5);
+  EXPECT_LE(r.iterations, (1 + IkConfig{}.restarts) * IkConfig{}.max_iterations);
+  IkConfig no_restarts;
+  no_restarts.restarts = 0;
+  InverseKinematics local(model, "panda_tcp", no_restarts);
+  EXPECT_LE(
+      local.solve(Eigen::Isometry3d::Identity(), Eigen::Vector3d(2.0, 0, 0.3), down(0), ready, q)
+          .iterations,
+      no_restarts.max_iterations);
   // Fingers come from the seed.
   EXPECT_EQ(q[7], ready[7]);
   // A seed outside the limits is clamped first.
