@@ -55,10 +55,10 @@ struct CameraRigConfig {
   double resize_ratio = 0.5;  // rendered size = round(full * ratio); K scaled by it
 
   Vec3 target = {0.0, 0.1, 0.08};  // workspace centre the views aim at (m, world)
-  double radius = 0.85;            // horizontal distance of every camera from target
+  double radius = 0.70;            // horizontal distance of every camera from target
   double left_azimuth_deg = 55.0;  // from +x towards +y; right views use -left_azimuth
-  double bottom_height = 0.30;     // camera z (m)
-  double top_height = 0.80;
+  double bottom_height = 0.25;     // camera z (m)
+  double top_height = 0.65;
 
   // Throws InitError naming the field (sizes > 0, focal lengths > 0, finite, ratio in
   // (0, 1], radius > 0, heights finite).
