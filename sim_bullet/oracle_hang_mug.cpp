@@ -64,11 +64,10 @@ HangMugOracle::HangMugOracle(HangMugTask& task, int grasp_mode)
   r_hang.col(1) = b_h;
   r_hang.col(2) = Eigen::Vector3d::UnitZ();
   r_hang.col(0) = b_h.cross(Eigen::Vector3d::UnitZ());
-  const double along[kNumGraspModes] = {0.55, 0.45, 0.65};
+  const double along[kNumGraspModes] = {0.45, 0.35, 0.55};
   const Eigen::Vector3d hang_point = root + along[mode_] * length * branch_dir_;
   hang_mug_.linear() = r_hang;
   hang_mug_.translation() = hang_point - r_hang * vec(key.handle_centre);
-  lower_by_ = std::max(0.0, 0.5 * key.handle_opening - tree.branch_radius - 0.002);
 
   // Of the two top-down grasps (the gripper is symmetric) take the one that keeps the wrist
   // closest to its home yaw at both ends of the mug's turn.
@@ -184,8 +183,10 @@ Action10 HangMugOracle::next_action() {
       if (motion_.step_towards(tcp_for_mug(hang_mug_), 0.05, 0.5, kDt)) enter(Phase::kLower);
       break;
     case Phase::kLower:
-      if (motion_.step_towards(tcp_for_mug(lifted(hang_mug_, -lower_by_)), 0.03, 0.5, kDt) &&
-          phase_steps_ > 2) {
+      // Lower until the handle rests on the branch (privileged contact state), at most 5 cm.
+      if (task_.scene().in_contact(task_.mug_id(), task_.tree_id(), 5e-4) && phase_steps_ > 1) {
+        enter(Phase::kOpen);
+      } else if (motion_.step_towards(tcp_for_mug(lifted(hang_mug_, -0.05)), 0.015, 0.5, kDt)) {
         enter(Phase::kOpen);
       }
       break;

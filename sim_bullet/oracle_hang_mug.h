@@ -54,7 +54,6 @@ class HangMugOracle {
   Eigen::Isometry3d mug_in_tcp_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d hang_mug_ = Eigen::Isometry3d::Identity();  // mug pose on the branch
   Eigen::Vector3d branch_dir_ = Eigen::Vector3d::UnitX();
-  double lower_by_ = 0.0;
 };
 
 }  // namespace gendp::sim

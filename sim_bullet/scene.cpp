@@ -257,6 +257,23 @@ btRigidBody* PhysicsScene::rigid_body(ObjectId id) {
   return objects_[static_cast<std::size_t>(id)]->rigid.get();
 }
 
+bool PhysicsScene::in_contact(ObjectId a, ObjectId b, double tol) const {
+  const btCollisionObject* oa = object(a).rigid.get();
+  const btCollisionObject* ob = object(b).rigid.get();
+  btDispatcher* d = world_->bullet().getDispatcher();
+  for (int m = 0; m < d->getNumManifolds(); ++m) {
+    const btPersistentManifold* pm = d->getManifoldByIndexInternal(m);
+    if (!((pm->getBody0() == oa && pm->getBody1() == ob) ||
+          (pm->getBody0() == ob && pm->getBody1() == oa))) {
+      continue;
+    }
+    for (int c = 0; c < pm->getNumContacts(); ++c) {
+      if (pm->getContactPoint(c).getDistance() <= static_cast<btScalar>(tol)) return true;
+    }
+  }
+  return false;
+}
+
 std::vector<btRigidBody*> PhysicsScene::dynamic_bodies() {
   std::vector<btRigidBody*> out;
   for (auto& o : objects_) {

@@ -74,6 +74,8 @@ class PhysicsScene {
   std::array<double, 3> angular_velocity(ObjectId id) const;
   void set_pose(ObjectId id, const BodyPose& pose);  // teleport, zero velocity
   btRigidBody* rigid_body(ObjectId id);
+  // True when the two objects have a contact point at distance <= tol (after the last step).
+  bool in_contact(ObjectId a, ObjectId b, double tol = 1e-3) const;
   std::vector<btRigidBody*> dynamic_bodies();
 
   World& world() { return *world_; }
