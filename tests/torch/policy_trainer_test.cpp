@@ -1,0 +1,227 @@
+// The training loop on a tiny synthetic task: the loss falls, validation is reported,
+// resuming from a checkpoint is bit-exact, and the exported EMA weights drive the C++
+// runtime to the libtorch EMA model's actions.
+#include "train/policy_trainer.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <unistd.h>
+#include <cmath>
+#include <filesystem>
+
+#include "core/executor.h"
+#include "core/init_error.h"
+#include "core/policy.h"
+#include "kernels/philox.h"
+#include "train/policy_export.h"
+#include "train/torch_view.h"
+
+namespace gendp::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+PolicyConfig tiny_policy() {
+  PolicyConfig c;
+  c.encoder.num_points = 64;
+  c.encoder.in_channels = 4;
+  c.encoder.sa1 = {16, 0.15f, 8, {16, 16}};
+  c.encoder.sa2 = {8, 0.3f, 8, {16, 32}};
+  c.encoder.sa3_mlp = {32, 32};
+  c.encoder.head_hidden = 32;
+  c.encoder.out_dim = 16;
+  c.unet.down_dims = {32, 64};
+  c.unet.n_groups = 4;
+  c.unet.step_embed_dim = 32;
+  c.diffusion.sampler = SamplerKind::kDdim;
+  c.diffusion.num_inference_steps = 8;
+  return c;
+}
+
+// An object (a blob of 48 points, semantic channel 1 on half of it) at a per-episode place;
+// the demonstrated end effector moves in a straight line from a start pose to the object.
+EpisodeTensors synthetic_episode(int index, int frames) {
+  const int N = 64, C = 4, A = 10;
+  std::vector<float> f(static_cast<std::size_t>(frames * C * N)), a(frames * A);
+  std::uint32_t w[2];
+  kernels::philox_uint32(77, static_cast<std::uint64_t>(index), 0, std::span<std::uint32_t>(w, 2));
+  const float ox = -0.2f + 0.4f * static_cast<float>(w[0] % 1000) / 1000.f;
+  const float oy = -0.2f + 0.4f * static_cast<float>(w[1] % 1000) / 1000.f;
+  std::vector<float> jitter(static_cast<std::size_t>(N * 3));
+  for (int t = 0; t < frames; ++t) {
+    kernels::philox_normal(index, static_cast<std::uint64_t>(t), 0, jitter);
+    const float s = static_cast<float>(t) / static_cast<float>(frames - 1);
+    const float ex = 0.3f + (ox - 0.3f) * s, ey = 0.0f + (oy - 0.0f) * s;
+    for (int i = 0; i < N; ++i) {
+      const bool gripper = i >= 48;
+      const float cx = gripper ? ex : ox, cy = gripper ? ey : oy, cz = gripper ? 0.2f : 0.05f;
+      f[(t * C + 0) * N + i] = cx + 0.02f * jitter[i * 3];
+      f[(t * C + 1) * N + i] = cy + 0.02f * jitter[i * 3 + 1];
+      f[(t * C + 2) * N + i] = cz + 0.02f * jitter[i * 3 + 2];
+      f[(t * C + 3) * N + i] = (!gripper && i < 24) ? 1.0f : 0.0f;
+    }
+    const float act[A] = {ex, ey, 0.2f - 0.1f * s, 1, 0, 0, 0, 1, 0, s > 0.8f ? 0.0f : 0.04f};
+    for (int d = 0; d < A; ++d) a[t * A + d] = act[d];
+  }
+  EpisodeTensors e;
+  e.name = "synthetic_" + std::to_string(index);
+  e.fields = tensor_view(f.data(), {frames, C, N}).clone();
+  e.actions = tensor_view(a.data(), {frames, A}).clone();
+  return e;
+}
+
+std::vector<EpisodeTensors> episodes(int first, int count, int frames = 24) {
+  std::vector<EpisodeTensors> v;
+  for (int i = 0; i < count; ++i) v.push_back(synthetic_episode(first + i, frames));
+  return v;
+}
+
+TrainConfig tiny_train(std::int64_t steps) {
+  TrainConfig t;
+  t.steps = steps;
+  t.batch_size = 16;
+  t.lr = 3e-3;
+  t.warmup_steps = 20;
+  t.checkpoint_every = 20;
+  t.val_every = 50;
+  t.val_batches = 2;
+  t.log_every = 10;
+  t.threads = 1;
+  t.seed = 5;
+  return t;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / (name + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+double mean_batch_loss(PolicyTrainer& t) {
+  double s = 0;
+  for (int k = 1000; k < 1008; ++k) s += t.batch_loss(k);
+  return s / 8;
+}
+
+TEST(PolicyTrainer, LossFallsByHalfAndValidationIsReported) {
+  PolicyTrainer trainer(tiny_policy(), tiny_train(300), episodes(0, 4), episodes(100, 1));
+  const double before = mean_batch_loss(trainer);
+  std::vector<TrainProgress> log;
+  trainer.run(fresh_dir("gendp_train_loss").string(), nullptr,
+              [&](const TrainProgress& p) { log.push_back(p); });
+  const double after = mean_batch_loss(trainer);
+  std::printf("loss on 8 fixed batches: %.4f -> %.4f after 300 steps\n", before, after);
+  EXPECT_LT(after, 0.5 * before);
+  ASSERT_FALSE(log.empty());
+  EXPECT_EQ(log.back().step, 300);
+  int with_val = 0;
+  for (const auto& p : log) {
+    if (p.val_loss) {
+      ++with_val;
+      EXPECT_TRUE(std::isfinite(*p.val_loss));
+    }
+  }
+  EXPECT_EQ(with_val, 6);  // steps 50, 100, ..., 300
+  std::printf("validation loss at 300: %.4f\n", *log.back().val_loss);
+}
+
+std::vector<torch::Tensor> params(PolicyTrainer& t) {
+  std::vector<torch::Tensor> v;
+  for (const auto& p : t.network()->parameters()) v.push_back(p.detach().clone());
+  return v;
+}
+
+TEST(PolicyTrainer, ResumeIsBitIdentical) {
+  const fs::path da = fresh_dir("gendp_train_resume_a"), db = fresh_dir("gendp_train_resume_b");
+  PolicyTrainer a(tiny_policy(), tiny_train(41), episodes(0, 3), {});
+  a.run(da.string(), nullptr, nullptr);
+  ASSERT_TRUE(fs::exists(da / "step_20.pt"));
+
+  PolicyTrainer b(tiny_policy(), tiny_train(41), episodes(0, 3), {});
+  b.load_checkpoint((da / "step_20.pt").string());
+  EXPECT_EQ(b.step(), 20);
+  b.run(db.string(), nullptr, nullptr);
+  const auto pa = params(a), pb = params(b);
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << i;
+  auto ea = a.ema_network(), eb = b.ema_network();
+  const auto qa = ea->parameters(), qb = eb->parameters();
+  for (std::size_t i = 0; i < qa.size(); ++i) EXPECT_TRUE(torch::equal(qa[i], qb[i])) << i;
+  EXPECT_EQ(PolicyTrainer::latest_checkpoint(db.string()), (db / "step_41.pt").string());
+}
+
+TEST(PolicyTrainer, StopFlagCheckpointsWhereItStopped) {
+  const fs::path d = fresh_dir("gendp_train_stop");
+  PolicyTrainer t(tiny_policy(), tiny_train(1000), episodes(0, 2), {});
+  std::atomic<bool> stop{false};
+  t.run(d.string(), &stop, [&](const TrainProgress& p) {
+    if (p.step >= 30) stop = true;
+  });
+  EXPECT_EQ(t.step(), 30);
+  EXPECT_EQ(PolicyTrainer::latest_checkpoint(d.string()), (d / "step_30.pt").string());
+}
+
+TEST(PolicyTrainer, ExportedEmaDrivesTheRuntimeToTheSameActions) {
+  const PolicyConfig pc = tiny_policy();
+  PolicyTrainer t(pc, tiny_train(60), episodes(0, 3), {});
+  t.run(fresh_dir("gendp_train_export").string(), nullptr, nullptr);
+  const std::string path = (fresh_dir("gendp_export") += ".safetensors").string();
+  PolicyNet ema = t.ema_network();
+  export_policy(ema, t.action_normalizer(), path);
+  auto model = PolicyModel::load(path, pc);
+  fs::remove(path);
+
+  const EpisodeTensors ep = synthetic_episode(500, 4);
+  std::vector<std::vector<float>> frames(2);
+  std::vector<const float*> ptrs;
+  for (int f = 0; f < 2; ++f) {
+    frames[f].resize(static_cast<std::size_t>(pc.encoder.in_channels * pc.encoder.num_points));
+    copy_to_buffer(ep.fields[f], frames[f]);
+    ptrs.push_back(frames[f].data());
+  }
+  PolicyData data(*model);
+  SerialExecutor ex;
+  const std::uint64_t seed = 9;
+  ASSERT_TRUE(policy_step(*model, data, ptrs, seed, ex).ok());
+
+  torch::NoGradGuard g;
+  const int H = pc.horizon, D = pc.action_dim();
+  auto philox = [&](std::uint64_t stream) {
+    std::vector<float> v(static_cast<std::size_t>(H * D));
+    kernels::philox_normal(seed, stream, 0, v);
+    return tensor_view(v.data(), {1, H, D}).clone();
+  };
+  std::vector<torch::Tensor> noise;
+  for (int k = 0; k < pc.diffusion.num_inference_steps; ++k) noise.push_back(philox(1 + k));
+  const auto cond = ema->encode(ep.fields.slice(0, 0, 2).unsqueeze(0));
+  const auto x0 = sample_actions(ema, cond, philox(0), noise);
+  std::vector<float> theirs(static_cast<std::size_t>(H * D));
+  copy_to_buffer(x0, theirs);
+  double err = 0;
+  for (std::size_t i = 0; i < theirs.size(); ++i) {
+    err = std::max(err, std::abs(double(theirs[i]) - double(data.normalized_chunk()[i])));
+  }
+  std::printf("exported EMA: max |runtime - libtorch| = %.3g (normalised units)\n", err);
+  EXPECT_LE(err, 1e-4);
+}
+
+TEST(PolicyTrainer, BadEpisodesNameTheEpisode) {
+  auto eps = episodes(0, 2);
+  eps[1].actions = eps[1].actions.slice(0, 0, 10);
+  try {
+    PolicyTrainer t(tiny_policy(), tiny_train(10), eps, {});
+    FAIL();
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("synthetic_1"), std::string::npos) << e.what();
+  }
+  auto nan = episodes(0, 1);
+  nan[0].fields[3][0][5] = NAN;
+  EXPECT_THROW(PolicyTrainer(tiny_policy(), tiny_train(10), nan, {}), InitError);
+  TrainConfig bad = tiny_train(10);
+  bad.batch_size = 0;
+  EXPECT_THROW(PolicyTrainer(tiny_policy(), bad, episodes(0, 1), {}), InitError);
+}
+
+}  // namespace
+}  // namespace gendp::train
