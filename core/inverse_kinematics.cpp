@@ -155,22 +155,23 @@ InverseKinematics::Attempt InverseKinematics::descend(const Eigen::Isometry3d& b
       for (int i = 0; i < kIkArmDof; ++i) {
         if (frozen[i]) jm.col(i).setZero();
       }
-      const Eigen::Matrix<double, 6, 6> a =
-          jm * jm.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
-      const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(a);
-      const Eigen::Matrix<double, kIkArmDof, 6> pinv =
-          jm.transpose() * ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity());
+      // Only vector right-hand sides below: Eigen's matrix-RHS solves go through its GEMM
+      // kernels, which is wasted machinery at 6 x 7.
+      const Eigen::Matrix<double, 6, 6> jjt = jm * jm.transpose();
+      const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> damped(
+          jjt + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity());
       // Nullspace projector from a (nearly) undamped inverse: its eigenvalues eps / (s^2 + eps)
       // stay in [0, 1] even at singularities, and unlike the damped one it does not leak the
-      // rest-pose pull into the task (which would leave a residual error).
-      const Eigen::Matrix<double, 6, 6> a0 =
-          jm * jm.transpose() + kProjectorEps * Eigen::Matrix<double, 6, 6>::Identity();
-      const Eigen::Matrix<double, kIkArmDof, kIkArmDof> null =
-          Eigen::Matrix<double, kIkArmDof, kIkArmDof>::Identity() -
-          jm.transpose() * Eigen::LDLT<Eigen::Matrix<double, 6, 6>>(a0).solve(jm);
-      // The rest pull shrinks with the damping: after a rejected step it must not repeat the
-      // same (second-order) error increase at every retry.
-      dq = pinv * e + null * (config_.nullspace_gain * (config_.damping / lambda) * (rest - q));
+      // rest-pose pull into the task (which would leave a residual error). The rest pull also
+      // shrinks with the damping: after a rejected step it must not repeat the same
+      // (second-order) error increase at every retry.
+      const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> undamped(
+          jjt + kProjectorEps * Eigen::Matrix<double, 6, 6>::Identity());
+      const Vec7 pull = config_.nullspace_gain * (config_.damping / lambda) * (rest - q);
+      const Vec6 jpull = jm * pull;
+      const Vec6 task = damped.solve(e);
+      const Vec6 back = undamped.solve(jpull);
+      dq = jm.transpose() * task + pull - jm.transpose() * back;
       bool changed = false;
       for (int i = 0; i < kIkArmDof; ++i) {
         if (frozen[i]) {

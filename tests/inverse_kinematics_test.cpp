@@ -116,6 +116,7 @@ TEST_F(PandaIk, ReachesPosesOfRandomConfigurationsFromTheReadyPose) {
     const Eigen::Isometry3d target = data.link_world[model.find_link("panda_tcp")];
     const IkResult r =
         ik.solve(base, target.translation(), matrix_to_rot6d(target.linear()), ready, q);
+    ASSERT_TRUE(r.status.ok());
     ASSERT_TRUE(within_limits(q));
     double pos = 0, ang = 0;
     measure(q, base, target.translation(), target.linear(), &pos, &ang);
@@ -141,7 +142,9 @@ TEST_F(PandaIk, TracksAPathWithoutJumps) {
     ASSERT_TRUE(r.converged) << k;
     double jump = 0;
     for (int i = 0; i < 7; ++i) jump = std::max(jump, std::abs(next[i] - q[i]));
-    if (k > 0) EXPECT_LT(jump, 0.1) << k;
+    if (k > 0) {
+      EXPECT_LT(jump, 0.1) << k;
+    }
     q = next;
   }
 }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -57,6 +58,16 @@ std::vector<Eigen::Matrix4d> panda_dh_frames(const std::vector<double>& q) {
   return frames;
 }
 
+// Largest |a - b| entry (a plain loop: Eigen's AVX-512 reductions trip a GCC 12 false
+// -Wmaybe-uninitialized).
+double max_abs_diff(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
+  double m = 0;
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) m = std::max(m, std::abs(a(i, j) - b(i, j)));
+  }
+  return m;
+}
+
 std::vector<double> random_q(const RobotModel& m, std::mt19937& rng) {
   std::vector<double> q(m.num_positions());
   for (int i = 0; i < m.num_positions(); ++i) {
@@ -110,12 +121,10 @@ TEST_F(PandaModel, ForwardKinematicsMatchesTheDhProduct) {
     const std::vector<Eigen::Matrix4d> dh = panda_dh_frames(q);
     for (int i = 0; i < 7; ++i) {
       const int link = model.find_link("panda_link" + std::to_string(i + 1));
-      EXPECT_LT((data.link_world[link].matrix() - dh[i]).cwiseAbs().maxCoeff(), 1e-12) << i;
+      EXPECT_LT(max_abs_diff(data.link_world[link].matrix(), dh[i]), 1e-12) << i;
     }
-    EXPECT_LT(
-        (data.link_world[model.find_link("panda_link8")].matrix() - dh[7]).cwiseAbs().maxCoeff(),
-        1e-12);
-    EXPECT_LT((data.link_world[tcp].matrix() - dh[8]).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT(max_abs_diff(data.link_world[model.find_link("panda_link8")].matrix(), dh[7]), 1e-12);
+    EXPECT_LT(max_abs_diff(data.link_world[tcp].matrix(), dh[8]), 1e-12);
   }
   // q = 0: the arm stands straight, flange down at x = a7; TCP 0.1034 below the flange.
   forward_kinematics(model, Eigen::Isometry3d::Identity(), configs[0], data);
@@ -152,9 +161,7 @@ TEST_F(PandaModel, BasePoseMovesEveryLink) {
   forward_kinematics(model, Eigen::Isometry3d::Identity(), q, at_origin);
   forward_kinematics(model, base, q, moved);
   for (int l = 0; l < model.num_links(); ++l) {
-    EXPECT_LT(((base * at_origin.link_world[l]).matrix() - moved.link_world[l].matrix())
-                  .cwiseAbs()
-                  .maxCoeff(),
+    EXPECT_LT(max_abs_diff((base * at_origin.link_world[l]).matrix(), moved.link_world[l].matrix()),
               1e-12);
   }
 }
@@ -217,7 +224,7 @@ TEST_F(PandaModel, TwoArmSetUsesEachArmsSliceAndBase) {
   RobotData single(model);
   const int tcp = model.find_link("panda_tcp");
   forward_kinematics(model, right, q2, single);
-  EXPECT_LT((data.arms[1].link_world[tcp].matrix() - single.link_world[tcp].matrix()).norm(),
+  EXPECT_LT(max_abs_diff(data.arms[1].link_world[tcp].matrix(), single.link_world[tcp].matrix()),
             1e-15);
   EXPECT_EQ(forward_kinematics(set, std::vector<double>(15, 0.0), data).code, StepCode::kBadInput);
   EXPECT_NE(error_of([&] {
