@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <random>
@@ -206,6 +207,36 @@ TEST_F(PandaSurface, SamplingIsAreaProportional) {
     }
   }
   EXPECT_LT(chi2, dof + 5 * std::sqrt(2.0 * dof)) << "dof " << dof;
+}
+
+TEST_F(PandaSurface, DefaultRobotCloudCoversTheSurfaceAtOneCentimetre) {
+  // The header promises a cloud point within 1 cm of 99.8 % of the surface at 20000 / m2;
+  // check with independent surface points (another seed), link by link.
+  const RobotSurfacePoints cloud = RobotSurfacePoints::sample_robot_cloud(model, {});
+  RobotCloudConfig probe_config;
+  probe_config.total_points = 4000;
+  probe_config.seed = 12345;
+  const RobotSurfacePoints probe = RobotSurfacePoints::sample_robot_cloud(model, probe_config);
+  const kernels::PointsView c = cloud.local_points(), p = probe.local_points();
+  int covered = 0;
+  for (const auto& ps : probe.segments()) {
+    for (const auto& cs : cloud.segments()) {
+      if (cs.link != ps.link) continue;
+      for (std::int64_t i = ps.begin; i < ps.begin + ps.count; ++i) {
+        for (std::int64_t j = cs.begin; j < cs.begin + cs.count; ++j) {
+          const float dx = p.x[i] - c.x[j], dy = p.y[i] - c.y[j], dz = p.z[i] - c.z[j];
+          if (dx * dx + dy * dy + dz * dz <= 1e-4f) {
+            ++covered;
+            break;
+          }
+        }
+      }
+    }
+  }
+  const double fraction = static_cast<double>(covered) / probe.size();
+  std::printf("[ robot cloud ] %lld points; %.2f %% of the surface within 1 cm\n",
+              static_cast<long long>(cloud.size()), 100 * fraction);
+  EXPECT_GE(fraction, 0.99);
 }
 
 TEST_F(PandaSurface, ToWorldAppliesTheLinkPoses) {
