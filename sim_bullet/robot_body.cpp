@@ -363,9 +363,12 @@ void RobotBody::set_arm_targets(const std::vector<double>& q, const std::vector<
 
 void RobotBody::set_gripper_target(double width) {
   gripper_target_ = std::clamp(width, 0.0, max_width_);
+  // While a grasp is engaged the fingers hold (1 mm inside) the width they touched at instead
+  // of squeezing on through the object against the grasp constraint.
+  const double w = grasp_ ? std::max(gripper_target_, held_width_ - 1e-3) : gripper_target_;
   for (std::size_t f = 0; f < finger_joints_.size(); ++f) {
     auto& m = motors_[arm_joints_.size() + f];
-    m->setPositionTarget(btScalar(gripper_target_ * finger_upper_[f] / max_width_),
+    m->setPositionTarget(btScalar(w * finger_upper_[f] / max_width_),
                          btScalar(config_.finger_position_gain));
     m->setVelocityTarget(0, btScalar(config_.arm_velocity_gain));
   }
@@ -457,7 +460,10 @@ void RobotBody::release_grasp() {
 void RobotBody::update_grasp() {
   if (hand_link_ == -2) return;
   if (grasp_) {
-    if (gripper_target_ > grasp_width_at_close_ + 1e-3) release_grasp();
+    if (gripper_target_ > grasp_width_at_close_ + 1e-3) {
+      release_grasp();
+      set_gripper_target(gripper_target_);
+    }
     return;
   }
   // Engage only while closing and not yet at the commanded width (something blocks the fingers).
@@ -474,6 +480,8 @@ void RobotBody::update_grasp() {
     world_.bullet().addMultiBodyConstraint(grasp_.get());
     grasped_ = body;
     grasp_width_at_close_ = gripper_target_;
+    held_width_ = gripper_width();
+    set_gripper_target(gripper_target_);
     return;
   }
 }

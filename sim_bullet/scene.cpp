@@ -177,6 +177,9 @@ ObjectId PhysicsScene::add_object(const std::string& name, const RigidSpec& spec
                                    built->getChildShape(ch));
     }
     obj->compound->calculateLocalInertia(static_cast<btScalar>(spec.mass), inertia);
+    for (int k = 0; k < 3; ++k) {
+      inertia[k] = std::max(inertia[k], static_cast<btScalar>(spec.min_inertia));
+    }
   } else if (spec.mass > 0.0) {
     // Re-centre the compound at its principal axes so that Bullet's body frame is the COM.
     double total = 0.0;
@@ -191,7 +194,9 @@ ObjectId PhysicsScene::add_object(const std::string& name, const RigidSpec& spec
                                    built->getChildShape(c));
     }
     obj->com_in_object = principal;
-    for (int k = 0; k < 3; ++k) inertia[k] = std::max(inertia[k], btScalar(1e-7));
+    for (int k = 0; k < 3; ++k) {
+      inertia[k] = std::max(inertia[k], static_cast<btScalar>(spec.min_inertia));
+    }
   } else {
     obj->compound = std::move(built);
   }

@@ -49,6 +49,10 @@ struct RigidSpec {
   // When set, the COM frame is the object frame shifted to this point (axes kept) and the
   // inertia is Bullet's compound estimate; otherwise both come from the pieces' volumes.
   std::optional<std::array<double, 3>> centre_of_mass;
+  // Floor on each principal inertia (kg m^2). A pencil's true inertia about its axis (~1e-7)
+  // makes the single-precision contact solver pump energy into rolling at 250 Hz; 1e-6 keeps
+  // it at rest and barely changes how it moves when carried.
+  double min_inertia = 1e-6;
 };
 
 struct PhysicsSceneConfig {

@@ -33,8 +33,20 @@ void InsertPencilTask::build_objects(const TaskRandomization& r) {
   sharpener_id_ = scene().add_object(
       "sharpener", rigid_spec(sharpener_.physics, true),
       yaw_pose(kSharpenerX, kSharpenerY, sharpener_.physics.rest_height, kSharpenerYaw));
+  // One hull for the whole pencil (the eraser is only slightly thinner than the body): two
+  // touching hulls resting on the table pumped energy into rolling in the single-precision
+  // solver (measured: a pencil at rest rolled off the table within 3 s at some yaws).
+  RigidSpec pencil_spec = rigid_spec(pencil_.physics, false);
+  for (std::size_t i = 1; i < pencil_spec.pieces.size(); ++i) {
+    auto& pts = pencil_spec.pieces[0].points;
+    pts.insert(pts.end(), pencil_spec.pieces[i].points.begin(), pencil_spec.pieces[i].points.end());
+  }
+  pencil_spec.pieces.resize(1);
+  // Rolling / spinning friction: the thin hull still started rolling at rest at some yaws.
+  pencil_spec.rolling_friction = 0.01;
+  pencil_spec.spinning_friction = 0.005;
   pencil_id_ = scene().add_object(
-      "pencil", rigid_spec(pencil_.physics, false),
+      "pencil", pencil_spec,
       yaw_pose(r.object_xy[0], r.object_xy[1], pencil_.physics.rest_height, r.object_yaw));
 }
 

@@ -1,0 +1,60 @@
+#pragma once
+// Privileged-state oracle for Insert Pencil: reads the pencil's and the sharpener's poses and
+// key frames and commands 10 Hz TCP targets through the task's controller:
+//   approach above the pencil -> descend -> close (wait for the grasp) -> lift -> turn the
+//   pencil so its tip points into the hole and carry it in front of the opening -> push it
+//   along the hole axis into the channel -> hold it there (see oracle_insert_pencil.cpp: a
+//   released pencil pivots out of the catalog's short channels). The kOpen / kRetreat
+//   phases are kept for sharpeners with deeper channels but not used now.
+// Grasp modes: the pencil is gripped on its body 30 %, 50 % or 65 % of the graspable half
+// length from its centre towards the eraser (modes 0, 1, 2). The pencil's two ends look alike
+// geometrically; the oracle knows which end is the tip from the key frames. The grasp comes
+// from the fingers' contacts (and the robot's grasp assist, which only engages when both
+// fingers touch the pencil).
+#include <Eigen/Geometry>
+
+#include "sim_bullet/oracle_motion.h"
+#include "sim_bullet/task_insert_pencil.h"
+
+namespace gendp::sim {
+
+class InsertPencilOracle {
+ public:
+  static constexpr int kNumGraspModes = 3;
+  InsertPencilOracle(InsertPencilTask& task, int grasp_mode);
+
+  Action10 next_action();
+  bool finished() const { return phase_ == Phase::kDone; }
+  const char* phase_name() const;
+  int grasp_mode() const { return mode_; }
+
+ private:
+  enum class Phase {
+    kPreGrasp,
+    kDescend,
+    kClose,
+    kLift,
+    kAbovePreInsert,
+    kPreInsert,
+    kInsert,
+    kOpen,
+    kRetreat,
+    kSettle,
+    kDone
+  };
+  void enter(Phase p);
+  Eigen::Isometry3d tcp_for_pencil(const Eigen::Isometry3d& pencil) const;
+  Eigen::Isometry3d pencil_at_depth(double depth) const;  // tip `depth` inside the opening
+
+  InsertPencilTask& task_;
+  int mode_;
+  Phase phase_ = Phase::kPreGrasp;
+  int phase_steps_ = 0;
+  MotionGenerator motion_;
+  Eigen::Isometry3d goal_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d grasp_tcp_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d pencil_in_tcp_ = Eigen::Isometry3d::Identity();
+  Eigen::Matrix3d insert_rotation_ = Eigen::Matrix3d::Identity();  // pencil, when inserted
+};
+
+}  // namespace gendp::sim
