@@ -310,4 +310,21 @@ TriangleMesh make_swept_tube(const std::vector<Vec3>& path, double tube_radius, 
   return m;
 }
 
+TriangleMesh from_mesh_file(const gendp::TriangleMesh& in, std::uint16_t part,
+                            const Material& material, const std::string& what) {
+  TriangleMesh m = empty_with(material);
+  m.positions = in.vertices;
+  for (const auto& t : in.triangles) {
+    for (auto v : t)
+      if (v < 0 || static_cast<std::size_t>(v) >= in.vertices.size())
+        throw InitError(what + ": triangle index " + std::to_string(v) + " out of range");
+    m.triangles.push_back({static_cast<std::uint32_t>(t[0]), static_cast<std::uint32_t>(t[1]),
+                           static_cast<std::uint32_t>(t[2])});
+  }
+  m.part.assign(m.triangles.size(), part);
+  m.material.assign(m.triangles.size(), 0);
+  m.validate(what);
+  return m;
+}
+
 }  // namespace gendp::sim

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "core/mesh_file.h"
+
 namespace gendp::sim {
 
 using Vec3 = std::array<double, 3>;
@@ -122,6 +124,11 @@ TriangleMesh make_lathe(const LatheProfile& profile, int segments, const Materia
 // `sides` >= 3 around. Used for mug handles and tree branches.
 TriangleMesh make_swept_tube(const std::vector<Vec3>& path, double tube_radius, int sides,
                              std::uint16_t part, const Material& material);
+
+// A mesh loaded by core/mesh_file.h (robot links, OBJ/STL files) as a scene mesh: every
+// triangle gets `part` and `material`. Throws InitError naming `what` on bad indices.
+TriangleMesh from_mesh_file(const gendp::TriangleMesh& mesh, std::uint16_t part,
+                            const Material& material, const std::string& what);
 
 // A scene entry: a mesh placed in the world. The mesh is not owned and must outlive the
 // scene. instance_label 0 means "not an object" in the instance image.
