@@ -1,0 +1,56 @@
+#pragma once
+// GenDP's PointNet2Encoder (spec §4, no BatchNorm) as a libtorch module whose parameter names
+// are the authors': sa{1,2,3}.mlp_convs.{j}.{weight,bias} (Conv2d 1×1), fc1.*, fc2.*.
+// The FPS and ball-query indices are computed with the runtime's kernels on the (detached)
+// xyz -- index selection has no gradient -- and the grouping, MLPs, max-pool and head are
+// torch ops, so gradients flow to every weight and to the semantic channels.
+#include <torch/torch.h>
+
+#include <vector>
+
+#include "core/policy_config.h"
+
+namespace gendp::train {
+
+class SetAbstractionImpl : public torch::nn::Module {
+ public:
+  SetAbstractionImpl(int in_channels, const std::vector<int>& mlp);
+  // grouped (B, C_in, samples, centroids) -> (B, C_out, centroids): 1×1 conv + ReLU layers,
+  // then the max over the samples.
+  torch::Tensor forward(torch::Tensor grouped);
+
+  torch::nn::ModuleList mlp_convs{nullptr};
+
+ private:
+  std::vector<torch::nn::Conv2d> convs_;
+};
+TORCH_MODULE(SetAbstraction);
+
+// The sampling/grouping indices of one batch: FPS centroid indices (B, m) and ball-query
+// neighbour indices (B, m, nsample), int64; -1 marks a PyTorch3D-padded slot.
+struct GroupIndices {
+  torch::Tensor centroids;
+  torch::Tensor neighbours;
+};
+// xyz (B, 3, n) float CPU (any strides): the runtime's fps() + ball_query() per batch item.
+GroupIndices group_indices(const torch::Tensor& xyz, const SetAbstractionConfig& sa,
+                           kernels::BallQueryPadding padding);
+
+class PointNet2EncoderImpl : public torch::nn::Module {
+ public:
+  explicit PointNet2EncoderImpl(const PointEncoderConfig& config);
+  // fields (B, in_channels, num_points), xyz rows first -> (B, out_dim).
+  torch::Tensor forward(torch::Tensor fields);
+
+  const PointEncoderConfig& config() const { return config_; }
+
+  SetAbstraction sa1{nullptr}, sa2{nullptr}, sa3{nullptr};
+  torch::nn::Linear fc1{nullptr}, fc2{nullptr};
+  torch::nn::Dropout drop1{nullptr};
+
+ private:
+  PointEncoderConfig config_;
+};
+TORCH_MODULE(PointNet2Encoder);
+
+}  // namespace gendp::train
