@@ -18,6 +18,11 @@ namespace {
 
 namespace k = kernels;
 
+// Attention runs over blocks of this many query rows per head, so one block's scores
+// (rows × T floats, ~300 KB for T = 769) stay in L2 between the score GEMM, the softmax
+// and the P·v GEMM that packs them.
+constexpr std::size_t kAttentionRows = 96;
+
 constexpr float kMean[3] = {0.485f, 0.456f, 0.406f};  // ImageNet (spec §2)
 constexpr float kStd[3] = {0.229f, 0.224f, 0.225f};
 
@@ -120,13 +125,19 @@ void Dinov2Backbone::init(const Dinov2Config& cfg, const SafetensorsFile& weight
   // The largest GEMM packing need of any stage (row ranges only shrink m).
   gemm_floats_ = 0;
   const std::array<std::array<std::size_t, 3>, 7> gemm_shapes = {
-      {{N, D, Kp}, {T, 3 * D, D}, {T, T, d}, {T, d, T}, {T, D, D}, {T, fc1_rows, D}, {T, D, Hm}}};
+      {{N, D, Kp},
+       {T, 3 * D, D},
+       {std::min(T, kAttentionRows), T, d},
+       {std::min(T, kAttentionRows), d, T},
+       {T, D, D},
+       {T, fc1_rows, D},
+       {T, D, Hm}}};
   for (const auto& s : gemm_shapes) {
     gemm_floats_ = std::max(gemm_floats_, k::gemm_scratch_floats(s[0], s[1], s[2]));
   }
-  // Per thread: one head's T × T scores, then the GEMM scratch, each 64-byte aligned.
-  thread_floats_ = k::round_up(T * T, k::kScratchAlignFloats) +
-                   k::round_up(gemm_floats_, k::kScratchAlignFloats);
+  // Per thread: one row block's scores, then the GEMM scratch, each 64-byte aligned.
+  score_floats_ = k::round_up(std::min(T, kAttentionRows) * T, k::kScratchAlignFloats);
+  thread_floats_ = score_floats_ + k::round_up(gemm_floats_, k::kScratchAlignFloats);
 
   weight_buffers_ = std::make_unique<Dinov2WeightBuffers>(arch_, plan_);
   ArenaPlan& p = plan_;
@@ -289,8 +300,7 @@ StepStatus Dinov2Backbone::forward_pixels(std::span<const float> pixels, Feature
 
   auto scores_of = [&](int part) { return thread_scratch_ + part * thread_floats_; };
   auto gemm_of = [&](int part) {
-    return std::span<float>(scores_of(part) + k::round_up(T * T, k::kScratchAlignFloats),
-                            gemm_floats_);
+    return std::span<float>(scores_of(part) + score_floats_, gemm_floats_);
   };
   auto rows_of = [&](std::size_t n, int part, std::size_t* b, std::size_t* e) {
     std::int64_t bb = 0, ee = 0;
@@ -355,31 +365,34 @@ StepStatus Dinov2Backbone::forward_pixels(std::span<const float> pixels, Feature
       rows_of(H, part, &hb, &he);
       float* S = scores_of(part);
       for (std::size_t h = hb; h < he; ++h) {
-        k::GemmArgs g;
-        g.m = T;
-        g.n = T;
-        g.k = d;
-        g.a = qkv_ + h * d;
-        g.lda = D3;
-        g.b = qkv_ + D + h * d;
-        g.ldb = D3;
-        g.trans_b = true;
-        g.c = S;
-        g.ldc = T;
-        bool good = k::gemm(g, gemm_of(part));
-        k::softmax_rows_inplace(T, T, S);
-        k::GemmArgs pv;
-        pv.m = T;
-        pv.n = d;
-        pv.k = T;
-        pv.a = S;
-        pv.lda = T;
-        pv.b = qkv_ + 2 * D + h * d;
-        pv.ldb = D3;
-        pv.c = ao_ + h * d;
-        pv.ldc = D;
-        good = good && k::gemm(pv, gemm_of(part));
-        if (!good) part_ok[part % 64] = false;
+        for (std::size_t r0 = 0; r0 < T; r0 += kAttentionRows) {
+          const std::size_t rows = std::min(kAttentionRows, T - r0);
+          k::GemmArgs g;
+          g.m = rows;
+          g.n = T;
+          g.k = d;
+          g.a = qkv_ + r0 * D3 + h * d;
+          g.lda = D3;
+          g.b = qkv_ + D + h * d;
+          g.ldb = D3;
+          g.trans_b = true;
+          g.c = S;
+          g.ldc = T;
+          bool good = k::gemm(g, gemm_of(part));
+          k::softmax_rows_inplace(rows, T, S);
+          k::GemmArgs pv;
+          pv.m = rows;
+          pv.n = d;
+          pv.k = T;
+          pv.a = S;
+          pv.lda = T;
+          pv.b = qkv_ + 2 * D + h * d;
+          pv.ldb = D3;
+          pv.c = ao_ + r0 * D + h * d;
+          pv.ldc = D;
+          good = good && k::gemm(pv, gemm_of(part));
+          if (!good) part_ok[part % 64] = false;
+        }
       }
     });
     // Projection, residual, LN2, MLP, residual: all row-local.

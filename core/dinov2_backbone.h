@@ -90,7 +90,7 @@ class Dinov2Backbone final : public FeatureBackbone {
   float *tok0_ = nullptr, *pos_patch_ = nullptr, *src_ = nullptr, *resize_tmp_ = nullptr,
         *pixels_ = nullptr, *im2col_ = nullptr, *x_ = nullptr, *xn_ = nullptr, *qkv_ = nullptr,
         *ao_ = nullptr, *hid_ = nullptr, *thread_scratch_ = nullptr;
-  std::size_t thread_floats_ = 0;
+  std::size_t score_floats_ = 0, thread_floats_ = 0;
 };
 
 }  // namespace gendp
