@@ -37,11 +37,11 @@ class YamlSection {
   void get(const char* key, std::string& value) const;
   void get(const char* key, std::vector<std::string>& value) const;
   void get(const char* key, std::vector<int>& value) const;
-  template <std::size_t N>
-  void get(const char* key, std::array<float, N>& value) const {
+  template <class T, std::size_t N>
+  void get(const char* key, std::array<T, N>& value) const {
     std::vector<double> v;
     if (!read_numbers(key, N, v)) return;
-    for (std::size_t i = 0; i < N; ++i) value[i] = static_cast<float>(v[i]);
+    for (std::size_t i = 0; i < N; ++i) value[i] = static_cast<T>(v[i]);
   }
 
  private:

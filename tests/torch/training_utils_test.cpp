@@ -6,6 +6,7 @@
 #include <numbers>
 #include <set>
 
+#include "core/init_error.h"
 #include "train/ema.h"
 #include "train/lr_schedule.h"
 #include "train/sequence_sampler.h"
@@ -112,6 +113,40 @@ TEST(Ema, AveragesParametersAndCopiesBack) {
   ema.copy_to(*other);
   EXPECT_TRUE(torch::equal(other->weight, ema.values()[0].second));
   EXPECT_FALSE(torch::equal(other->weight, w0));
+}
+
+}  // namespace
+}  // namespace gendp::train
+
+#include "train/train_config_yaml.h"
+
+namespace gendp::train {
+namespace {
+
+TEST(TrainConfigYaml, ReadsEveryKeyAndNamesBadOnes) {
+  const auto c = parse_train_config(
+      YAML::Load("train: {steps: 100, batch_size: 8, lr: 3.0e-4, betas: [0.9, 0.99], seed: 7, "
+                 "threads: 1, val_ratio: 0.2}"),
+      "t.yaml");
+  EXPECT_EQ(c.steps, 100);
+  EXPECT_EQ(c.batch_size, 8);
+  EXPECT_DOUBLE_EQ(c.lr, 3e-4);
+  EXPECT_DOUBLE_EQ(c.beta1, 0.9);
+  EXPECT_DOUBLE_EQ(c.beta2, 0.99);
+  EXPECT_EQ(c.seed, 7u);
+  EXPECT_EQ(parse_train_config(YAML::Load("other: 1"), "t.yaml").steps, TrainConfig{}.steps);
+  auto error_of = [](const char* text) -> std::string {
+    try {
+      parse_train_config(YAML::Load(text), "t.yaml");
+    } catch (const InitError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error_of("train: {stepz: 1}").find("train.stepz: unknown key"), std::string::npos);
+  EXPECT_NE(error_of("train: {lr: fast}").find("train.lr: expected a number"), std::string::npos);
+  EXPECT_NE(error_of("train: {batch_size: 0}").find("batch_size"), std::string::npos);
+  EXPECT_NE(error_of("train: {betas: [0.9]}").find("train.betas"), std::string::npos);
 }
 
 }  // namespace
