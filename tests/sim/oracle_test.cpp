@@ -1,0 +1,101 @@
+#include <gtest/gtest.h>
+
+#include <btBulletDynamicsCommon.h>
+
+#include <string>
+
+#include "sim_bullet/oracle_hang_mug.h"
+#include "sim_bullet/oracle_insert_pencil.h"
+#include "sim_bullet/task_hang_mug.h"
+#include "sim_bullet/task_insert_pencil.h"
+
+namespace gendp::sim {
+namespace {
+
+// Runs one oracle episode; checks the grasp-assist rule on every step: it may only engage
+// while both fingers touch the object, and it must be off whenever the commanded opening is
+// wider than when it engaged.
+template <typename TaskT, typename OracleT>
+bool run_episode(TaskT& task, std::uint64_t seed, const std::string& split_instance,
+                 int* engaged_steps, ObjectId object) {
+  task.reset(seed, split_instance);
+  OracleT oracle(task, static_cast<int>(seed % OracleT::kNumGraspModes));
+  bool was_engaged = false;
+  double width_at_engage = 0.0;
+  while (!task.done() && !oracle.finished()) {
+    const Action10 a = oracle.next_action();
+    task.step(a);
+    const bool engaged = task.robot().grasp_engaged();
+    if (engaged && !was_engaged) {
+      EXPECT_TRUE(task.robot().fingers_touch(task.scene().rigid_body(object), 2e-3))
+          << "seed " << seed << " step " << task.steps_taken();
+      width_at_engage = a[9];
+    }
+    if (engaged) {
+      ++*engaged_steps;
+      EXPECT_LE(a[9], width_at_engage + 1e-3) << "grasp kept while the gripper opened";
+    }
+    was_engaged = engaged;
+  }
+  EXPECT_TRUE(oracle.finished()) << "seed " << seed << " ran out of steps";
+  return task.success();
+}
+
+TEST(Oracle, HangMugSucceedsOnTrainAndTestInstances) {
+  TaskConfig train_cfg;
+  HangMugTask train(train_cfg);
+  TaskConfig test_cfg;
+  test_cfg.split = "test";
+  HangMugTask test(test_cfg);
+  int ok = 0, engaged = 0, runs = 0;
+  for (std::uint64_t seed = 100; seed < 104; ++seed) {
+    train.reset(seed);
+    ok += run_episode<HangMugTask, HangMugOracle>(train, seed, "", &engaged, train.mug_id());
+    test.reset(seed);
+    ok += run_episode<HangMugTask, HangMugOracle>(test, seed, "", &engaged, test.mug_id());
+    runs += 2;
+  }
+  EXPECT_GE(ok, runs - 1) << ok << "/" << runs;
+  EXPECT_GT(engaged, 0);
+  RecordProperty("hang_mug_success", std::to_string(ok) + "/" + std::to_string(runs));
+}
+
+TEST(Oracle, InsertPencilSucceedsOnTrainAndTestInstances) {
+  TaskConfig train_cfg;
+  InsertPencilTask train(train_cfg);
+  TaskConfig test_cfg;
+  test_cfg.split = "test";
+  InsertPencilTask test(test_cfg);
+  int ok = 0, engaged = 0, runs = 0;
+  for (std::uint64_t seed = 100; seed < 104; ++seed) {
+    train.reset(seed);
+    ok += run_episode<InsertPencilTask, InsertPencilOracle>(train, seed, "", &engaged,
+                                                            train.pencil_id());
+    test.reset(seed);
+    ok += run_episode<InsertPencilTask, InsertPencilOracle>(test, seed, "", &engaged,
+                                                            test.pencil_id());
+    runs += 2;
+  }
+  EXPECT_GE(ok, runs - 1) << ok << "/" << runs;
+  EXPECT_GT(engaged, 0);
+  RecordProperty("insert_pencil_success", std::to_string(ok) + "/" + std::to_string(runs));
+}
+
+// Without a grasp (gripper kept open) the oracle's motions must not accidentally "succeed":
+// the success test is not trivially true.
+TEST(Oracle, HangMugFailsWhenTheGripperNeverCloses) {
+  TaskConfig cfg;
+  HangMugTask task(cfg);
+  task.reset(101);
+  HangMugOracle oracle(task, 0);
+  while (!task.done() && !oracle.finished()) {
+    Action10 a = oracle.next_action();
+    a[9] = 0.08;
+    task.step(a);
+  }
+  EXPECT_FALSE(task.robot().grasp_engaged());
+  EXPECT_FALSE(task.success());
+}
+
+}  // namespace
+}  // namespace gendp::sim

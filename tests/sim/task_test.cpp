@@ -1,0 +1,188 @@
+#include "sim_bullet/task.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "core/init_error.h"
+#include "sim_bullet/task_hang_mug.h"
+#include "sim_bullet/task_insert_pencil.h"
+
+namespace gendp::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+TEST(TaskSuccess, HangMugCriterionOnConstructedStates) {
+  const Eigen::Vector3d holder(0.05, 0.22, 0.0);
+  EXPECT_TRUE(hang_mug_success({0.05, 0.22, 0.2}, holder));
+  EXPECT_TRUE(hang_mug_success({0.05 + 0.099, 0.22, 0.101}, holder));
+  EXPECT_FALSE(hang_mug_success({0.05, 0.22, 0.1}, holder));  // height must exceed 0.1
+  EXPECT_FALSE(hang_mug_success({0.05, 0.22, 0.3}, holder));  // and stay below 0.3
+  EXPECT_FALSE(hang_mug_success({0.05, 0.22, 0.0}, holder));  // on the table
+  EXPECT_FALSE(hang_mug_success({0.05 + 0.061, 0.22 + 0.08, 0.2}, holder));  // dxy > 0.1
+  EXPECT_TRUE(hang_mug_success({0.05 + 0.06, 0.22 + 0.079, 0.2}, holder));
+  // Only the xy distance counts: the holder's own height does not matter.
+  EXPECT_TRUE(hang_mug_success({0.05, 0.22, 0.2}, {0.05, 0.22, 5.0}));
+}
+
+TEST(TaskSuccess, InsertPencilCriterionOnConstructedStates) {
+  const Eigen::Vector3d hole(-1.0, 0.0, 0.0);
+  EXPECT_TRUE(insert_pencil_success({0, 0, 0.07}, {1, 0, 0}, hole));
+  EXPECT_TRUE(insert_pencil_success({0, 0, 0.07}, {-1, 0, 0}, hole));  // either direction
+  EXPECT_FALSE(insert_pencil_success({0, 0, 0.05}, {1, 0, 0}, hole));  // height > 0.05
+  // |cos| = 0.8 exactly is not enough; 0.81 is.
+  EXPECT_FALSE(insert_pencil_success({0, 0, 0.07}, {0.8, 0.6, 0.0}, hole));
+  EXPECT_TRUE(insert_pencil_success({0, 0, 0.07}, {0.81, std::sqrt(1 - 0.81 * 0.81), 0}, hole));
+  // The angle is measured in the xy-plane: a steep pencil with an aligned projection passes.
+  EXPECT_TRUE(insert_pencil_success({0, 0, 0.07}, {0.2, 0.01, 0.98}, hole));
+  EXPECT_FALSE(insert_pencil_success({0, 0, 0.07}, {0, 1, 0}, hole));
+  EXPECT_FALSE(insert_pencil_success({0, 0, 0.07}, {0, 0, 1}, hole));  // no xy direction
+}
+
+TEST(Task, UnknownTaskOrInstanceIsAClearError) {
+  try {
+    make_task("stack_cups");
+    FAIL();
+  } catch (const InitError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("stack_cups"), std::string::npos);
+    EXPECT_NE(m.find("hang_mug, insert_pencil"), std::string::npos) << m;
+  }
+  auto task = make_task("hang_mug");
+  try {
+    task->reset(0, "pencil_train_00");
+    FAIL();
+  } catch (const InitError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("unknown instance 'pencil_train_00'"), std::string::npos) << m;
+    EXPECT_NE(m.find("mug_train_00"), std::string::npos) << m;
+  }
+  TaskConfig bad;
+  bad.physics_hz = 260.0;
+  EXPECT_THROW(make_task("insert_pencil", bad), InitError);
+  bad = {};
+  bad.split = "validation";
+  EXPECT_THROW(make_task("hang_mug", bad), InitError);
+}
+
+// The randomisation draws exactly what the documentation promises.
+void check_ranges(const std::string& name) {
+  auto task = make_task(name);
+  const SpawnArea area = task->spawn_area();
+  EXPECT_GE(area.x_max - area.x_min, 0.2);
+  EXPECT_GE(area.y_max - area.y_min, 0.2);
+  double x_lo = 1, x_hi = -1, y_lo = 1, y_hi = -1;
+  int quadrant[4] = {0, 0, 0, 0};
+  std::set<std::string> seen;
+  for (std::uint64_t seed = 0; seed < 300; ++seed) {
+    // Randomisation without building physics: reset builds it, so sample a subset fully.
+    task->reset(seed);
+    const TaskRandomization& r = task->randomization();
+    EXPECT_EQ(r.seed, seed);
+    EXPECT_GE(r.object_xy[0], area.x_min);
+    EXPECT_LT(r.object_xy[0], area.x_max);
+    EXPECT_GE(r.object_xy[1], area.y_min);
+    EXPECT_LT(r.object_xy[1], area.y_max);
+    EXPECT_GE(r.object_yaw, -kPi);
+    EXPECT_LT(r.object_yaw, kPi);
+    x_lo = std::min(x_lo, r.object_xy[0]);
+    x_hi = std::max(x_hi, r.object_xy[0]);
+    y_lo = std::min(y_lo, r.object_xy[1]);
+    y_hi = std::max(y_hi, r.object_xy[1]);
+    ++quadrant[static_cast<int>(std::floor((r.object_yaw + kPi) / (kPi / 2))) % 4];
+    seen.insert(r.instance);
+    EXPECT_GE(r.render.light_intensity, 0.8);
+    EXPECT_LE(r.render.light_intensity, 1.2);
+    for (double c : r.render.colour_scale) {
+      EXPECT_GE(c, 0.9);
+      EXPECT_LE(c, 1.1);
+    }
+    EXPECT_LT(r.render.light_direction[2], 0.0);  // light from above
+    // The drawn object pose is what the scene holds (object frame, on the table).
+    const Eigen::Vector3d p =
+        to_isometry(task->scene().pose(task->scene().find(name == "hang_mug" ? "mug" : "pencil")))
+            .translation();
+    EXPECT_NEAR(p.x(), r.object_xy[0], 1e-6);
+    EXPECT_NEAR(p.y(), r.object_xy[1], 1e-6);
+  }
+  EXPECT_GT(x_hi - x_lo, 0.9 * (area.x_max - area.x_min));
+  EXPECT_GT(y_hi - y_lo, 0.9 * (area.y_max - area.y_min));
+  for (int q = 0; q < 4; ++q) EXPECT_GT(quadrant[q], 40) << name << " yaw quadrant " << q;
+  const auto ids = task->instances("train");
+  EXPECT_EQ(seen, std::set<std::string>(ids.begin(), ids.end())) << name;
+}
+
+TEST(Task, HangMugRandomisationRanges) {
+  check_ranges("hang_mug");
+}
+TEST(Task, InsertPencilRandomisationRanges) {
+  check_ranges("insert_pencil");
+}
+
+TEST(Task, ResetIsDeterministicAndTestSplitUsesTestInstances) {
+  TaskConfig cfg;
+  cfg.split = "test";
+  auto a = make_task("hang_mug", cfg), b = make_task("hang_mug", cfg);
+  a->reset(42);
+  b->reset(42);
+  EXPECT_EQ(a->randomization().instance, b->randomization().instance);
+  EXPECT_EQ(a->randomization().object_xy, b->randomization().object_xy);
+  EXPECT_EQ(a->randomization().object_yaw, b->randomization().object_yaw);
+  EXPECT_EQ(a->randomization().instance.rfind("mug_test_", 0), 0u);
+  const auto train = a->instances("train"), test = a->instances("test");
+  for (const auto& id : test) {
+    EXPECT_EQ(std::find(train.begin(), train.end(), id), train.end()) << id;
+  }
+}
+
+TEST(Task, SuccessReadsThePhysicsState) {
+  auto task = make_task("hang_mug");
+  task->reset(1);
+  auto& hang = static_cast<HangMugTask&>(*task);
+  EXPECT_FALSE(task->success());  // on the table
+  BodyPose p;
+  p.position = {hang.holder_position().x() + 0.03, hang.holder_position().y() - 0.05, 0.18};
+  task->scene().set_pose(hang.mug_id(), p);
+  EXPECT_TRUE(task->success());
+  p.position[2] = 0.35;
+  task->scene().set_pose(hang.mug_id(), p);
+  EXPECT_FALSE(task->success());
+
+  auto pencil_task = make_task("insert_pencil");
+  pencil_task->reset(1);
+  auto& ins = static_cast<InsertPencilTask&>(*pencil_task);
+  EXPECT_FALSE(pencil_task->success());
+  const double yaw = std::atan2(ins.hole_axis_world().y(), ins.hole_axis_world().x());
+  BodyPose q;
+  q.position = {0.0, 0.15, 0.07};
+  q.orientation_xyzw = {0.0, 0.0, std::sin(yaw / 2), std::cos(yaw / 2)};
+  pencil_task->scene().set_pose(ins.pencil_id(), q);
+  EXPECT_TRUE(pencil_task->success());
+  const double across = yaw + kPi / 2;
+  q.orientation_xyzw = {0.0, 0.0, std::sin(across / 2), std::cos(across / 2)};
+  pencil_task->scene().set_pose(ins.pencil_id(), q);
+  EXPECT_FALSE(pencil_task->success());
+}
+
+TEST(Task, StepStopsAtMaxSteps) {
+  TaskConfig cfg;
+  cfg.max_steps = 3;
+  auto task = make_task("insert_pencil", cfg);
+  task->reset(0);
+  const Eigen::Isometry3d t = task->controller().tcp_pose();
+  const Action10 hold = make_action(t.translation(), t.linear(), 0.08);
+  EXPECT_TRUE(task->step(hold));
+  EXPECT_TRUE(task->step(hold));
+  EXPECT_TRUE(task->step(hold));
+  EXPECT_TRUE(task->done());
+  EXPECT_FALSE(task->step(hold));
+  EXPECT_EQ(task->steps_taken(), 3);
+  EXPECT_NEAR(task->scene().world().time_s(), 0.3, 1e-9);
+}
+
+}  // namespace
+}  // namespace gendp::sim
