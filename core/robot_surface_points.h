@@ -9,7 +9,7 @@
 //
 // Sampling (deterministic, the same points on every run and platform): a link's geometry is
 // load_link_mesh() (all its visuals in the link frame). Within a link, point k takes the
-// uint32 elements 3k, 3k + 1, 3k + 2 of Philox stream (seed, stream_of(link name)) as
+// uint32 elements 3k, 3k + 1, 3k + 2 of Philox stream (seed, surface_stream_of(link name)) as
 // u = (w + 0.5) / 2^32: u0 picks a triangle by area (inverse CDF over the cumulative areas in
 // double), (u1, u2) a point on it, p = (1 - sqrt(u1)) a + sqrt(u1) (1 - u2) b + sqrt(u1) u2 c
 // (uniform by area). Only IEEE +, *, / and sqrt are used, all correctly rounded, so the
