@@ -210,6 +210,11 @@ void Rasterizer::render(const Scene& scene, const CameraModel& camera, const Lig
       v.y = m[4] * p[0] + m[5] * p[1] + m[6] * p[2] + m[7];
       v.z = m[8] * p[0] + m[9] * p[1] + m[10] * p[2] + m[11];
       std::uint32_t oc = 0;
+      // A non-finite vertex (a NaN pose) is outside every plane: its triangles are dropped.
+      if (!(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z))) {
+        v.outcode = kOutNear | kOutXMin | kOutXMax | kOutYMin | kOutYMax;
+        continue;
+      }
       if (v.z < near) oc |= kOutNear;
       if (v.x < guard_[0] * v.z) oc |= kOutXMin;
       if (v.x > guard_[1] * v.z) oc |= kOutXMax;

@@ -5,7 +5,8 @@
 // Pipeline (single thread, fixed order, so a render is a pure function of its inputs and
 // bit-identical run to run):
 //  1. Vertices -> camera frame (float, 3 x 4 per object). Triangles facing away from the
-//     camera (dot(normal, vertex) >= 0 in the camera frame) are culled.
+//     camera (dot(normal, vertex) >= 0 in the camera frame) are culled, and so are triangles
+//     with a non-finite vertex (a NaN pose draws nothing instead of undefined behaviour).
 //  2. Triangles crossing the near plane (z = near_m) or a guard band 1024 px outside the image
 //     are clipped in 3D (Sutherland-Hodgman) and fanned; the rest go straight through.
 //  3. Coverage: vertices snapped to 1/256 px, integer edge functions (int64), top-left fill

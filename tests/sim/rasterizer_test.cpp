@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "core/camera_model.h"
@@ -315,6 +316,17 @@ TEST(Rasterizer, LambertShadingAndPatterns) {
   }
   EXPECT_GT(bright, 100);
   EXPECT_GT(dark, 100);
+}
+
+TEST(Rasterizer, NonFinitePosesDrawNothing) {
+  TestScene ts;
+  ts.scene.objects[2].pose.t[0] = std::numeric_limits<double>::quiet_NaN();
+  ts.scene.objects[1].pose.r[4] = std::numeric_limits<double>::infinity();
+  Rasterizer raster({});
+  RenderedView view(240, 320);
+  raster.render(ts.scene, make_camera_rig()[0], Lighting{}, view.outputs());
+  for (auto l : view.instance) ASSERT_TRUE(l == 0 || l == kTableLabel);
+  EXPECT_GT(raster.last_stats().pixels_hit, 1000);
 }
 
 TEST(Rasterizer, RejectsBadConfigAndMismatchedCameras) {
