@@ -9,6 +9,7 @@
 #include "sim_bullet/camera_rig.h"
 #include "sim_bullet/object_catalog.h"
 #include "sim_bullet/rasterizer.h"
+#include "sim_bullet/twin_parts_backbone.h"
 
 namespace {
 
@@ -94,6 +95,27 @@ void BM_Render1View480x640(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Render1View480x640)->Unit(benchmark::kMillisecond);
+
+// The twin-parts backbone on one rendered 240 x 320 view (24 x 32 x 384 output).
+void BM_TwinPartsBackbone240x320(benchmark::State& state) {
+  BenchScene b;
+  Rasterizer raster({});
+  RenderedView view(240, 320);
+  raster.render(b.scene, b.cams[0], Lighting{}, view.outputs());
+  gendp::sim::TwinPartsBackbone backbone;
+  const auto s = backbone.shape();
+  std::vector<float> grid(std::size_t(s.grid_h) * s.grid_w * s.dim);
+  const gendp::BackboneInput in{{view.rgb.data(), 240, 320},
+                                {view.part.data(), 240, 320},
+                                {view.instance.data(), 240, 320},
+                                0};
+  for (auto _ : state) {
+    const auto st = backbone.compute(in, {grid.data(), s.grid_h, s.grid_w, s.dim});
+    benchmark::DoNotOptimize(st);
+    benchmark::DoNotOptimize(grid.data());
+  }
+}
+BENCHMARK(BM_TwinPartsBackbone240x320)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
