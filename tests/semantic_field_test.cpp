@@ -583,6 +583,22 @@ TEST_F(SemanticFieldScene, BackboneShapeIsCheckedAtInit) {
       InitError);
 }
 
+TEST(SemanticFieldArena, OneArenaWithOverlaidScratch) {
+  const SemanticField field(hang_mug_field_config(), std::vector<float>(3 * 1024, 1.0f));
+  const ArenaPlan& plan = field.plan();
+  EXPECT_EQ(field.arena_bytes(), plan.total_bytes());
+  // Stage buffers with disjoint lifetimes share bytes: the back-projection scratch and the
+  // voxel sort scratch, the robot hash grid and the FPS scratch, ...
+  EXPECT_LT(plan.scratch_high_water(), plan.scratch_unshared_bytes());
+  const std::string report = plan.report();
+  for (const char* name : {"field.output", "field.features", "field.voxel_scratch",
+                           "field.robot_hash_grid", "field.fps_scratch"}) {
+    EXPECT_NE(report.find(name), std::string::npos) << name;
+  }
+  // Output and features persist: (3 + S) x N and N x D floats.
+  EXPECT_GE(plan.persistent_bytes(), (6u * 4000 + 4000u * 1024) * sizeof(float));
+}
+
 TEST(SemanticFieldConfig, PresetsAreTheAuthorsValues) {
   const SemanticFieldConfig mug = hang_mug_field_config();
   EXPECT_EQ(mug.num_points, 4000);

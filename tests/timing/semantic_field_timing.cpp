@@ -27,7 +27,7 @@ int main() {
     scenes.emplace_back(s, 24, 32, dim, labels);
     test::make_bench_frame(s, config, 10 + f, &scenes.back());
   }
-  std::printf("arena: %zu bytes\n", field.arena_bytes());
+  std::printf("%s\n", field.plan().report().c_str());
   for (int f = 0; f < frames; ++f) {
     const FieldFrame ff = scenes[f].frame();
     char label[32];
