@@ -106,6 +106,22 @@ StepStatus TwinPartsBackbone::pixel_descriptor(std::uint16_t part, std::uint16_t
   return StepStatus::success();
 }
 
+StepStatus TwinPartsBackbone::part_reference(std::uint16_t part, const std::uint16_t* instances,
+                                             int count, float* out) const {
+  if (count <= 0 || !instances)
+    return {StepCode::kBadInput, "twin-parts: no instances for a reference"};
+  const int d = config_.dim;
+  for (int k = 0; k < d; ++k) out[k] = 0.0f;
+  for (int i = 0; i < count; ++i) {
+    if (part >= kPartCount || instances[i] >= config_.max_instance_label)
+      return {StepCode::kBadInput, "twin-parts: label outside the embedding tables"};
+    const float* p = &part_[std::size_t(part) * d];
+    const float* q = &instance_[std::size_t(instances[i]) * d];
+    for (int k = 0; k < d; ++k) out[k] += (p[k] + q[k]) / static_cast<float>(count);
+  }
+  return StepStatus::success();
+}
+
 StepStatus TwinPartsBackbone::compute(const BackboneInput& in, FeatureGridSpan out) {
   const int H = shape_.image_h, W = shape_.image_w, gh = shape_.grid_h, gw = shape_.grid_w;
   const int d = shape_.dim;

@@ -52,6 +52,11 @@ class TwinPartsBackbone final : public FeatureBackbone {
   // The noise-free descriptor of one (part, instance) pixel, D floats (for tests and for
   // making reference descriptors without rendering). Unknown labels give kBadInput.
   StepStatus pixel_descriptor(std::uint16_t part, std::uint16_t instance, float* out) const;
+  // A reference descriptor for `part` (spec §3 in spirit): the mean noise-free descriptor
+  // over the given instance labels (e.g. the train instances), D floats. Refs made this
+  // way from train instances carry no test instance's appearance component.
+  StepStatus part_reference(std::uint16_t part, const std::uint16_t* instances, int count,
+                            float* out) const;
 
  private:
   TwinPartsConfig config_;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -154,6 +155,36 @@ TEST(TwinPartsBackbone, SamePartAcrossInstancesIsMoreSimilarThanOtherParts) {
   std::vector<float> m(d);
   ASSERT_TRUE(backbone.pixel_descriptor(kPartMugHandle, 21, m.data()).ok());
   EXPECT_LT(std::fabs(cosine(m.data(), t1.data(), d)), 0.2);
+}
+
+TEST(TwinPartsBackbone, TrainReferencesPickTheHandleOnAnUnseenMug) {
+  // References from 4 train instance labels; the best-matching cells of an unseen mug's
+  // rendered features for the handle reference are handle cells.
+  ObjectCatalog cat;
+  TwinPartsBackbone backbone;
+  const int d = backbone.shape().dim;
+  const std::uint16_t train[] = {101, 102, 103, 104};
+  std::vector<float> handle_ref(d), body_ref(d);
+  ASSERT_TRUE(backbone.part_reference(kPartMugHandle, train, 4, handle_ref.data()).ok());
+  ASSERT_TRUE(backbone.part_reference(kPartMugBody, train, 4, body_ref.data()).ok());
+  EXPECT_LT(cosine(handle_ref.data(), body_ref.data(), d), 0.35);
+  const Features f = features_of(cat.make("mug_test_02"), 200, 0.2, backbone);
+  int handle_cells = 0, handle_top = 0;
+  for (std::size_t v = 0; v < f.grids.size(); ++v) {
+    // The 3 cells most similar to the handle reference in this view.
+    std::vector<std::pair<double, std::size_t>> sims;
+    for (std::size_t c = 0; c < f.pure_part[v].size(); ++c)
+      sims.push_back({cosine(&f.grids[v][c * d], handle_ref.data(), d), c});
+    std::sort(sims.rbegin(), sims.rend());
+    for (int k = 0; k < 3; ++k) {
+      ++handle_cells;
+      if (f.pure_part[v][sims[k].second] == kPartMugHandle) ++handle_top;
+    }
+  }
+  EXPECT_GE(handle_top, handle_cells * 2 / 3) << handle_top << " of " << handle_cells;
+  std::uint16_t none = 0;
+  EXPECT_EQ(backbone.part_reference(kPartMugHandle, &none, 0, handle_ref.data()).code,
+            StepCode::kBadInput);
 }
 
 TEST(TwinPartsBackbone, DeterministicForAnImageAndZeroAllocationsPerCompute) {
