@@ -392,6 +392,12 @@ std::vector<double> RobotBody::finger_positions() const {
   return q;
 }
 
+std::vector<double> RobotBody::finger_velocities() const {
+  std::vector<double> v(finger_joints_.size());
+  for (std::size_t j = 0; j < v.size(); ++j) v[j] = mb_->getJointVel(finger_joints_[j]);
+  return v;
+}
+
 double RobotBody::gripper_width() const {
   double w = 0.0;
   for (int f : finger_joints_) w += mb_->getJointPos(f);

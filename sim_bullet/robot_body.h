@@ -90,6 +90,7 @@ class RobotBody {
   std::vector<double> arm_velocities() const;
   double gripper_width() const;  // sum of the finger joint positions
   std::vector<double> finger_positions() const;
+  std::vector<double> finger_velocities() const;
 
   // World pose of a URDF link frame (forward kinematics of the current state).
   BodyPose link_pose(const std::string& link) const;

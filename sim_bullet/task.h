@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "sim_bullet/arm_controller.h"
+#include "sim_bullet/object_instance.h"
 #include "sim_bullet/robot_body.h"
 #include "sim_bullet/scene.h"
 
@@ -74,6 +75,8 @@ class Task {
   // One policy step (0.1 s). Returns false (and does nothing) once max_steps were taken.
   bool step(const Action10& action);
   virtual bool success() const = 0;
+  // The task's objects with their scene ids (for rendering).
+  virtual std::vector<std::pair<const ObjectInstance*, ObjectId>> objects() const = 0;
 
   int steps_taken() const { return steps_; }
   bool done() const { return steps_ >= config_.max_steps; }

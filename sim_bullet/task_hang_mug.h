@@ -22,6 +22,9 @@ class HangMugTask : public Task {
   SpawnArea spawn_area() const override { return {-0.15, 0.07, -0.30, -0.08}; }
   std::vector<std::string> instances(const std::string& split) const override;
   bool success() const override;
+  std::vector<std::pair<const ObjectInstance*, ObjectId>> objects() const override {
+    return {{&mug_, mug_id_}, {&tree_, tree_id_}};
+  }
 
   static constexpr double kTreeX = 0.05, kTreeY = 0.22, kTreeYaw = 3.14159265358979323846;
 

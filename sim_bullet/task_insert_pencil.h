@@ -23,6 +23,9 @@ class InsertPencilTask : public Task {
   SpawnArea spawn_area() const override { return {-0.15, 0.07, -0.30, -0.08}; }
   std::vector<std::string> instances(const std::string& split) const override;
   bool success() const override;
+  std::vector<std::pair<const ObjectInstance*, ObjectId>> objects() const override {
+    return {{&pencil_, pencil_id_}, {&sharpener_, sharpener_id_}};
+  }
 
   static constexpr double kSharpenerX = 0.12, kSharpenerY = 0.15;
   static constexpr double kSharpenerYaw = 3.14159265358979323846;

@@ -1,0 +1,194 @@
+#include "sim_bullet/oracle_rollout.h"
+
+#include <cmath>
+
+#include "core/init_error.h"
+#include "core/mesh_file.h"
+#include "core/robot_model.h"
+#include "core/rotation_repr.h"
+#include "sim_bullet/oracle_hang_mug.h"
+#include "sim_bullet/oracle_insert_pencil.h"
+#include "sim_bullet/render_jitter.h"
+#include "sim_bullet/task_hang_mug.h"
+#include "sim_bullet/task_insert_pencil.h"
+#include "sim_bullet/view_recorder.h"
+
+namespace gendp::sim {
+
+namespace {
+
+RigidTransform to_rigid(const BodyPose& p) {
+  return RigidTransform::from_quaternion(p.orientation_xyzw, p.position);
+}
+
+RigidTransform to_rigid(const Eigen::Isometry3d& t) {
+  RigidTransform r;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r.r[3 * i + j] = t.linear()(i, j);
+    r.t[i] = t.translation()[i];
+  }
+  return r;
+}
+
+// Oracle of either task behind one interface.
+struct AnyOracle {
+  std::unique_ptr<HangMugOracle> hang;
+  std::unique_ptr<InsertPencilOracle> pencil;
+  Action10 next() { return hang ? hang->next_action() : pencil->next_action(); }
+  bool finished() const { return hang ? hang->finished() : pencil->finished(); }
+};
+
+void push_pose7(std::vector<double>& out, const Eigen::Isometry3d& t, double gripper) {
+  const Eigen::Vector3d e = matrix_to_euler_xyz(t.linear());
+  out.insert(out.end(), {t.translation().x(), t.translation().y(), t.translation().z(), e.x(),
+                         e.y(), e.z(), gripper});
+}
+
+}  // namespace
+
+OracleRollout::OracleRollout(const std::string& task_name, const TaskConfig& config,
+                             const RolloutOptions& options)
+    : name_(task_name), options_(options), task_(make_task(task_name, config)) {
+  options_.cameras.validate();
+  // Robot visual meshes (URDF <visual> meshes through core/mesh_file), grey, part "robot".
+  const RobotModel model = RobotModel::from_urdf_file(
+      config.robot_urdf.empty() ? default_robot_urdf() : config.robot_urdf);
+  Material grey;
+  grey.base = {210, 210, 215};
+  for (int l = 0; l < model.num_links(); ++l) {
+    for (const LinkVisual& v : model.link_visuals(l)) {
+      if (v.kind != LinkVisual::Kind::kMesh) continue;
+      const gendp::TriangleMesh m = load_mesh_file(v.mesh_path, v.scale);
+      TriangleMesh mesh;
+      mesh.materials = {grey};
+      for (const auto& p : m.vertices) mesh.positions.push_back(p);
+      for (const auto& t : m.triangles) {
+        mesh.triangles.push_back({static_cast<std::uint32_t>(t[0]),
+                                  static_cast<std::uint32_t>(t[1]),
+                                  static_cast<std::uint32_t>(t[2])});
+        mesh.part.push_back(kPartRobot);
+        mesh.material.push_back(0);
+      }
+      TriangleMesh placed;
+      placed.materials = {grey};
+      placed.append(mesh, to_rigid(v.origin));
+      robot_links_.push_back(model.link_name(l));
+      robot_meshes_.push_back({static_cast<int>(robot_links_.size()) - 1, std::move(placed)});
+    }
+  }
+  Material wood;
+  wood.base = {170, 150, 120};
+  const auto& h = WorldConfig{}.table_half_extents;
+  table_ = make_box({h[0], h[1], h[2]}, kPartTable, wood);
+}
+
+OracleRollout::~OracleRollout() = default;
+
+RolloutResult OracleRollout::run(std::uint64_t seed) {
+  Task& task = *task_;
+  task.reset(seed);
+  RolloutResult result;
+  result.instance = task.randomization().instance;
+  AnyOracle oracle;
+  if (name_ == "hang_mug") {
+    result.grasp_mode = static_cast<int>(seed % HangMugOracle::kNumGraspModes);
+    oracle.hang =
+        std::make_unique<HangMugOracle>(static_cast<HangMugTask&>(task), result.grasp_mode);
+  } else {
+    result.grasp_mode = static_cast<int>(seed % InsertPencilOracle::kNumGraspModes);
+    oracle.pencil = std::make_unique<InsertPencilOracle>(static_cast<InsertPencilTask&>(task),
+                                                         result.grasp_mode);
+  }
+
+  // Render scene: table, robot links, objects (colour-jittered copies).
+  std::vector<TriangleMesh> object_meshes;
+  const auto objects = task.objects();
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    object_meshes.push_back(objects[i].first->mesh);
+    jitter_colours(object_meshes.back(), 0.1f, seed * 16 + i);
+  }
+  Scene render;
+  RigidTransform table_pose;
+  table_pose.t = {0.0, 0.0, -WorldConfig{}.table_half_extents[2]};
+  render.objects.push_back({&table_, table_pose, 0, true});
+  const std::size_t robot_first = render.objects.size();
+  for (const auto& rm : robot_meshes_) render.objects.push_back({&rm.second, {}, 0, true});
+  const std::size_t objects_first = render.objects.size();
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    render.objects.push_back({&object_meshes[i], {}, static_cast<std::uint16_t>(i + 1), true});
+  }
+  const Lighting lighting = jitter_lighting(Lighting{}, LightingJitter{}, seed);
+  std::unique_ptr<ViewRecorder> recorder;
+  Episode& e = result.episode;
+  if (options_.record_images) {
+    recorder = std::make_unique<ViewRecorder>(make_camera_rig(options_.cameras), options_.raster);
+    recorder->begin(e);
+  }
+  e.arms = 1;
+  e.sim = true;
+  e.joint_action_dim = 8;
+  e.joint_pos_dim = 8;
+  e.full_joint_pos_dim = 9;
+  e.joint_vel_dim = 9;
+  e.ee_vel_dim = 6;
+
+  const Eigen::Isometry3d base = to_isometry(task.robot_base());
+  Eigen::Isometry3d prev_tcp = task.controller().tcp_pose();
+  bool first = true;
+  while (!task.done() && !oracle.finished()) {
+    RobotBody& robot = task.robot();
+    // Observation.
+    if (recorder) {
+      for (std::size_t k = 0; k < robot_meshes_.size(); ++k) {
+        render.objects[robot_first + k].pose =
+            to_rigid(robot.link_pose(robot_links_[robot_meshes_[k].first]));
+      }
+      for (std::size_t i = 0; i < objects.size(); ++i) {
+        render.objects[objects_first + i].pose = to_rigid(task.scene().pose(objects[i].second));
+      }
+      recorder->record(render, lighting, e);
+    }
+    const auto q = robot.arm_positions();
+    const auto qd = robot.arm_velocities();
+    const auto fq = robot.finger_positions();
+    const double width = robot.gripper_width();
+    e.joint_pos.insert(e.joint_pos.end(), q.begin(), q.end());
+    e.joint_pos.push_back(width);
+    e.full_joint_pos.insert(e.full_joint_pos.end(), q.begin(), q.end());
+    e.full_joint_pos.insert(e.full_joint_pos.end(), fq.begin(), fq.end());
+    e.joint_vel.insert(e.joint_vel.end(), qd.begin(), qd.end());
+    const auto fv = robot.finger_velocities();
+    e.joint_vel.insert(e.joint_vel.end(), fv.begin(), fv.end());
+    const Eigen::Isometry3d tcp = task.controller().tcp_pose();
+    push_pose7(e.ee_pos, tcp, width);
+    if (first) {
+      e.ee_vel.insert(e.ee_vel.end(), 6, 0.0);
+    } else {
+      const Eigen::Vector3d v = (tcp.translation() - prev_tcp.translation()) * kPolicyHz;
+      const Eigen::AngleAxisd aa(tcp.linear() * prev_tcp.linear().transpose());
+      const Eigen::Vector3d w = aa.axis() * aa.angle() * kPolicyHz;
+      e.ee_vel.insert(e.ee_vel.end(), {v.x(), v.y(), v.z(), w.x(), w.y(), w.z()});
+    }
+    prev_tcp = tcp;
+    first = false;
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) e.robot_base_pose_in_world.push_back(base.matrix()(i, j));
+    }
+    // Action.
+    const Action10 a = oracle.next();
+    push_pose7(e.cartesian_action, action_pose(a), a[9]);
+    task.step(a);
+    const auto& qt = task.controller().last_joint_target();
+    e.joint_action.insert(e.joint_action.end(), qt.begin(), qt.end());
+    e.joint_action.push_back(a[9]);
+    ++e.frames;
+  }
+  result.steps = task.steps_taken();
+  result.success = task.success();
+  if (recorder && recorder->frames() != e.frames) {
+    throw InitError("sim::OracleRollout: recorded frames differ from steps");
+  }
+  return result;
+}
+
+}  // namespace gendp::sim

@@ -1,0 +1,68 @@
+#pragma once
+// One oracle demonstration, recorded in the authors' episode layout (spec §6).
+//
+// Per policy step t (10 Hz): observe (render the 4 views through sim::ViewRecorder, read the
+// robot state), ask the task's oracle for the action, record both, then step the task. The
+// episode ends when the oracle is done or after TaskConfig::max_steps; success is the task's
+// criterion on the final state.
+//
+// Recorded per frame (one arm):
+//   cartesian_action (7)      commanded TCP xyz + Euler (static xyz) + gripper width
+//   joint_action (8)          the controller's IK joint target of the last 50 Hz tick + width
+//   observations/joint_pos (8)       7 arm joints + gripper width
+//   observations/full_joint_pos (9)  7 arm joints + both finger joints
+//   observations/joint_vel (9)       their velocities
+//   observations/ee_pos (7)   measured TCP xyz + Euler + gripper width
+//   observations/ee_vel (6)   TCP linear / angular velocity (finite difference over 0.1 s,
+//                             zero on the first frame)
+//   observations/robot_base_pose_in_world (4 x 4)
+//   images: colour / depth / intrinsics / extrinsics of every camera.
+// The render scene holds the table top, the robot's visual meshes posed by the simulated link
+// poses, and the task's object meshes (colours jittered per seed by sim::jitter_colours);
+// lighting is sim::jitter_lighting of the default per seed. Everything is a function of
+// (task, config, seed), so the same seed gives bit-identical episode data.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "platform/episode_file.h"
+#include "sim_bullet/camera_rig.h"
+#include "sim_bullet/rasterizer.h"
+#include "sim_bullet/task.h"
+
+namespace gendp::sim {
+
+struct RolloutOptions {
+  bool record_images = true;
+  CameraRigConfig cameras;
+  RasterizerConfig raster;
+};
+
+struct RolloutResult {
+  bool success = false;
+  int steps = 0;
+  std::string instance;
+  int grasp_mode = 0;
+  Episode episode;  // frames == steps (empty views when record_images is false)
+};
+
+class OracleRollout {
+ public:
+  // InitError for an unknown task name or a bad config.
+  OracleRollout(const std::string& task_name, const TaskConfig& config,
+                const RolloutOptions& options = {});
+  ~OracleRollout();
+  RolloutResult run(std::uint64_t seed);
+  Task& task() { return *task_; }
+
+ private:
+  std::string name_;
+  RolloutOptions options_;
+  std::unique_ptr<Task> task_;
+  std::vector<std::pair<int, TriangleMesh>> robot_meshes_;  // (link index in names_, mesh)
+  std::vector<std::string> robot_links_;
+  TriangleMesh table_;
+};
+
+}  // namespace gendp::sim

@@ -1,0 +1,117 @@
+// gendp collect --task hang_mug --split train --episodes 200 --seed-start S --out DIR
+//               [--shard k/n] [--no-images]
+// Runs the task's privileged-state oracle for seeds S .. S + episodes - 1 (this shard's share:
+// the seeds whose index i has i % n == k) and writes every SUCCESSFUL run as
+// DIR/episode_<seed>.hdf5 (authors' layout, platform/episode_file.h: written to a temporary
+// name and renamed when complete, so an interrupted collect leaves only complete episodes).
+// Failed runs are counted and reported, never written. A progress bar shows the count.
+#include <CLI/CLI.hpp>
+
+#include <unistd.h>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/init_error.h"
+#include "platform/episode_file.h"
+#include "sim_bullet/oracle_rollout.h"
+#include "support/progress_bar.h"
+
+namespace gendp::tools {
+namespace {
+
+struct CollectArgs {
+  std::string task = "hang_mug", split = "train", out, shard = "0/1";
+  std::int64_t episodes = 200, seed_start = 0;
+  bool no_images = false;
+};
+
+void parse_shard(const std::string& s, std::int64_t& k, std::int64_t& n) {
+  const auto slash = s.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(s);
+    k = std::stoll(s.substr(0, slash));
+    n = std::stoll(s.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw InitError("--shard must be k/n with 0 <= k < n, got '" + s + "'");
+  }
+  if (n < 1 || k < 0 || k >= n) {
+    throw InitError("--shard must be k/n with 0 <= k < n, got '" + s + "'");
+  }
+}
+
+void require_writable_dir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir)) {
+    throw InitError("--out '" + dir + "': cannot create the output folder" +
+                    (ec ? " (" + ec.message() + ")" : std::string()));
+  }
+  if (::access(dir.c_str(), W_OK) != 0) {
+    throw InitError("--out '" + dir + "': the output folder is not writable");
+  }
+}
+
+void run_collect(const CollectArgs& a) {
+  if (a.episodes < 1) throw InitError("--episodes must be >= 1");
+  std::int64_t k = 0, n = 1;
+  parse_shard(a.shard, k, n);
+  require_writable_dir(a.out);
+  sim::TaskConfig cfg;
+  cfg.split = a.split;
+  sim::RolloutOptions opt;
+  opt.record_images = !a.no_images;
+  sim::OracleRollout rollout(a.task, cfg, opt);  // InitError for an unknown task / split
+
+  std::int64_t mine = 0;
+  for (std::int64_t i = 0; i < a.episodes; ++i) mine += (i % n == k);
+  ProgressBar bar("collect " + a.task, mine);
+  std::int64_t done = 0, written = 0, failed = 0, steps = 0;
+  double physics_s = 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::int64_t i = 0; i < a.episodes; ++i) {
+    if (i % n != k) continue;
+    const std::uint64_t seed = static_cast<std::uint64_t>(a.seed_start + i);
+    const auto t_ep = std::chrono::steady_clock::now();
+    sim::RolloutResult r = rollout.run(seed);
+    physics_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ep).count();
+    steps += r.steps;
+    if (r.success) {
+      write_episode(episode_path(a.out, static_cast<std::int64_t>(seed)), r.episode);
+      ++written;
+    } else {
+      ++failed;
+    }
+    ++done;
+    bar.update(done, "ok " + std::to_string(written) + "  failed " + std::to_string(failed));
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  bar.finish("ok " + std::to_string(written) + "  failed " + std::to_string(failed));
+  std::printf(
+      "collect %s (%s): %lld of %lld oracle runs succeeded and were written to %s "
+      "(%lld failed, not written); %.1f policy steps/s, %.2f episodes/min\n",
+      a.task.c_str(), a.split.c_str(), static_cast<long long>(written),
+      static_cast<long long>(done), a.out.c_str(), static_cast<long long>(failed),
+      steps / std::max(physics_s, 1e-9), 60.0 * done / std::max(wall, 1e-9));
+}
+
+}  // namespace
+
+void register_collect_command(CLI::App& app) {
+  auto args = std::make_shared<CollectArgs>();
+  CLI::App* cmd =
+      app.add_subcommand("collect", "Oracle demonstrations of a twin task as HDF5 episodes");
+  cmd->add_option("--task", args->task, "hang_mug or insert_pencil")->required();
+  cmd->add_option("--split", args->split, "instance split: train or test");
+  cmd->add_option("--episodes", args->episodes, "number of seeds to run (before sharding)");
+  cmd->add_option("--seed-start", args->seed_start, "first seed");
+  cmd->add_option("--out", args->out, "output folder (created if missing)")->required();
+  cmd->add_option("--shard", args->shard, "k/n: run the seeds with index % n == k");
+  cmd->add_flag("--no-images", args->no_images, "skip rendering (physics-only timing)");
+  cmd->callback([args] { run_collect(*args); });
+}
+
+}  // namespace gendp::tools
