@@ -1,7 +1,7 @@
 // DINOv2 forward per view (core/dinov2_backbone.h) at GenDP's view: a 240×320 RGB image,
 // 24×32 patches, 336×448 network input, random weights in the published safetensors layout.
 //
-//   Gemm256/opt           gemm() 256×256×256 on one thread (as in gemm_bench).
+//   Dinov2Gemm256         gemm() 256×256×256 on one thread (as gemm_bench's Gemm256/opt).
 //   Dinov2/<model>/threads:<n>   compute() from the uint8 image (preprocessing included).
 //     ms_per_view         wall clock per view
 //     cpu_ms_per_view     process CPU time per view (all threads)
@@ -82,7 +82,7 @@ void BM_Gemm256(benchmark::State& state) {
   for (auto _ : state) s += g.run(1);
   state.counters["GFLOP/s"] = Gemm256::flops * static_cast<double>(state.iterations()) / s / 1e9;
 }
-BENCHMARK(BM_Gemm256)->Name("Gemm256/opt");
+BENCHMARK(BM_Gemm256)->Name("Dinov2Gemm256");  // not "Gemm256/opt": gemm_bench owns that name
 
 double dinov2_gflops(const gendp::Dinov2Arch& a, double gh, double gw) {
   const double D = a.dim, N = gh * gw, T = 1 + a.registers + N, P = a.patch, Hm = a.mlp_hidden;
@@ -204,7 +204,7 @@ BENCHMARK_CAPTURE(BM_Dinov2, vitl14, Dinov2Size::kLarge)
     ->ArgName("threads")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
-    ->Iterations(2);
+    ->Iterations(1);
 
 }  // namespace
 
