@@ -50,7 +50,7 @@ struct RobotBodyConfig {
   double arm_position_gain = 0.3;
   double arm_velocity_gain = 1.0;
   double finger_position_gain = 0.3;
-  double finger_force_limit_n = 40.0;
+  double finger_force_limit_n = 70.0;
   double default_effort_limit = 100.0;  // used where the URDF gives effort 0
   double finger_friction = 2.0;
   double link_friction = 0.8;
