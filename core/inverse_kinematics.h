@@ -27,6 +27,9 @@
 // one thread; it allocates nothing per call. Errors at init (InitError): the TCP link is
 // missing, the chain from the root to it does not have exactly 7 moving joints, a config
 // field is invalid.
+// First, before Eigen: silences GCC 12's false AVX-512 warnings (see kernels/simd.h).
+#include "kernels/simd.h"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>

@@ -18,6 +18,9 @@
 // Errors at init (InitError naming the file): unreadable or malformed URDF (urdfdom also
 // prints its reason via console_bridge), floating or planar joints, a zero joint axis, a
 // mimic whose target is missing or not a position, a package:// mesh URI.
+// First, before Eigen: silences GCC 12's false AVX-512 warnings (see kernels/simd.h).
+#include "kernels/simd.h"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>

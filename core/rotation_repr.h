@@ -15,6 +15,9 @@
 // first column is replaced by the x axis, a second column parallel to the first by the
 // first of (y axis, z axis) that is not; the result is always a rotation matrix. The
 // functions are pure and allocate nothing.
+// First, before Eigen: silences GCC 12's false AVX-512 warnings (see kernels/simd.h).
+#include "kernels/simd.h"
+
 #include <Eigen/Core>
 
 namespace gendp {

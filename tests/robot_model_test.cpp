@@ -58,8 +58,7 @@ std::vector<Eigen::Matrix4d> panda_dh_frames(const std::vector<double>& q) {
   return frames;
 }
 
-// Largest |a - b| entry (a plain loop: Eigen's AVX-512 reductions trip a GCC 12 false
-// -Wmaybe-uninitialized).
+// Largest |a - b| entry.
 double max_abs_diff(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
   double m = 0;
   for (int i = 0; i < 4; ++i) {
