@@ -13,6 +13,28 @@
 
 namespace gendp::tools {
 
+namespace {
+
+class OwningBackbone final : public FeatureBackbone {
+ public:
+  explicit OwningBackbone(BackboneInstance b) : b_(std::move(b)) {}
+  const char* name() const override { return b_.backbone->name(); }
+  BackboneShape shape() const override { return b_.backbone->shape(); }
+  StepStatus compute(const BackboneInput& in, FeatureGridSpan out) override {
+    return b_.backbone->compute(in, out);
+  }
+
+ private:
+  BackboneInstance b_;
+};
+
+}  // namespace
+
+std::unique_ptr<FeatureBackbone> BackboneInstance::backbone_owner() && {
+  if (!backbone) return nullptr;
+  return std::make_unique<OwningBackbone>(std::move(*this));
+}
+
 BackboneInstance make_backbone(const BackboneSelection& sel, const SemanticFieldConfig& field,
                                const std::string& source) {
   BackboneInstance out;

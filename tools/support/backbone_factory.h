@@ -17,6 +17,9 @@ struct BackboneInstance {
   std::unique_ptr<FeatureBackbone> backbone;
   // Everything that changes the backbone's output (cache keys, result labels).
   std::string key;
+
+  // The backbone as one owning object (it keeps its executor alive).
+  std::unique_ptr<FeatureBackbone> backbone_owner() &&;
 };
 
 // InitError naming the source and key on a bad section or a mismatch with the field config
