@@ -1,0 +1,82 @@
+#include "sim_bullet/oracle_rollout.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "core/init_error.h"
+#include "platform/episode_file.h"
+
+namespace gendp::sim {
+namespace {
+
+template <typename T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+bool same_episode(const Episode& a, const Episode& b) {
+  if (a.frames != b.frames || a.views.size() != b.views.size()) return false;
+  for (const EpisodeView& va : a.views) {  // by name: a reader may list views in any order
+    const EpisodeView* vb = b.view(va.name);
+    if (!vb || !same_bits(va.color, vb->color) || !same_bits(va.depth, vb->depth) ||
+        !same_bits(va.intrinsic, vb->intrinsic) || !same_bits(va.extrinsic, vb->extrinsic)) {
+      return false;
+    }
+  }
+  return same_bits(a.cartesian_action, b.cartesian_action) &&
+         same_bits(a.joint_action, b.joint_action) && same_bits(a.joint_pos, b.joint_pos) &&
+         same_bits(a.full_joint_pos, b.full_joint_pos) && same_bits(a.joint_vel, b.joint_vel) &&
+         same_bits(a.ee_pos, b.ee_pos) && same_bits(a.ee_vel, b.ee_vel) &&
+         same_bits(a.robot_base_pose_in_world, b.robot_base_pose_in_world);
+}
+
+TEST(OracleRollout, SameSeedGivesBitIdenticalEpisodeData) {
+  TaskConfig cfg;
+  cfg.max_steps = 6;  // a few rendered frames keep the test short
+  OracleRollout a("hang_mug", cfg), b("hang_mug", cfg);
+  const RolloutResult r1 = a.run(5), r2 = b.run(5), r3 = a.run(6), r4 = a.run(5);
+  ASSERT_EQ(r1.episode.frames, 6);
+  r1.episode.validate("rollout");
+  EXPECT_EQ(r1.episode.views.size(), 4u);
+  EXPECT_TRUE(same_episode(r1.episode, r2.episode));
+  EXPECT_TRUE(same_episode(r1.episode, r4.episode));  // the same object re-run
+  EXPECT_FALSE(same_episode(r1.episode, r3.episode));
+  EXPECT_FALSE(r1.success);  // 6 steps cannot hang a mug
+  // The recorded base pose is the task's; ee_pos z of the first frame is the home TCP height.
+  EXPECT_NEAR(r1.episode.robot_base_pose_in_world[3], -0.5, 1e-12);
+  EXPECT_NEAR(r1.episode.ee_pos[2], 0.487, 5e-3);
+  // Something of the scene is in view: every view has depth readings.
+  for (const auto& v : r1.episode.views) {
+    std::size_t hits = 0;
+    for (auto d : v.depth) hits += d > 0;
+    EXPECT_GT(hits, v.depth.size() / 4) << v.name;
+  }
+}
+
+TEST(OracleRollout, SuccessfulEpisodeRoundTripsThroughTheEpisodeFile) {
+  TaskConfig cfg;
+  RolloutOptions opt;
+  opt.record_images = true;
+  opt.cameras.resize_ratio = 0.125;  // 60 x 80 views: the full episode stays small and fast
+  OracleRollout rollout("insert_pencil", cfg, opt);
+  const RolloutResult r = rollout.run(2);
+  ASSERT_TRUE(r.success);
+  EXPECT_EQ(r.episode.frames, r.steps);
+  const auto dir = std::filesystem::temp_directory_path() / "gendp_rollout_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = episode_path(dir.string(), 2);
+  write_episode(path, r.episode);
+  const Episode back = read_episode(path);
+  EXPECT_TRUE(same_episode(r.episode, back));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(OracleRollout, UnknownTaskIsAClearError) {
+  EXPECT_THROW(OracleRollout("hang_cup", TaskConfig{}), InitError);
+}
+
+}  // namespace
+}  // namespace gendp::sim
