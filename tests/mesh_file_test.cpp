@@ -298,7 +298,7 @@ void fuzz(const std::string& valid, bool obj, std::uint32_t seed) {
     }
   }
   EXPECT_GT(rejected, 0);
-  EXPECT_GT(accepted + rejected, 0);
+  EXPECT_EQ(accepted + rejected, 1500);  // every mutation was either accepted or rejected
 }
 
 std::string read_all(const std::string& path) {
