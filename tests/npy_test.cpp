@@ -89,7 +89,9 @@ TEST(Npy, RoundTripsShapesAndBits) {
     const NpyArray a = parse_npy_f32(encode_npy_f32(shape, v), "rt.npy");
     EXPECT_EQ(a.shape, shape);
     ASSERT_EQ(a.data.size(), n);
-    EXPECT_EQ(std::memcmp(a.data.data(), v.data(), n * 4), 0);
+    if (n > 0) {
+      EXPECT_EQ(std::memcmp(a.data.data(), v.data(), n * 4), 0);
+    }
   }
   // NumPy's 32-dimension limit holds for writing too.
   const std::vector<std::int64_t> many(33, 1);
