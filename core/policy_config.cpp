@@ -153,12 +153,13 @@ PolicyConfig PolicyConfig::paper() {
 }
 
 PolicyConfig PolicyConfig::cpu() {
-  // Sizes measured on the 2-core development machine (configs/policy_cpu.yaml says how).
+  // Sizes chosen by measuring libtorch training steps on the 2-core development machine
+  // (configs/policy_cpu.yaml records the numbers).
   PolicyConfig c;
   c.encoder.num_points = 1000;
   c.encoder.in_channels = 4;
-  c.encoder.sa1 = {256, 0.04f, 16, {32, 32, 64}};
-  c.encoder.sa2 = {64, 0.08f, 32, {64, 64, 128}};
+  c.encoder.sa1 = {128, 0.04f, 16, {32, 32, 64}};
+  c.encoder.sa2 = {32, 0.08f, 16, {64, 64, 128}};
   c.encoder.sa3_mlp = {128, 256, 256};
   c.encoder.head_hidden = 256;
   c.encoder.out_dim = 128;

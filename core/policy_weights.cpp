@@ -1,5 +1,6 @@
 #include "core/policy_weights.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -204,25 +205,19 @@ PolicyWeights PolicyWeights::load(const std::string& path, const PolicyConfig& c
   file.check_exact_names(names);
 
   PolicyWeights w;
-  std::size_t total = 0;
-  for (const auto& s : specs) total += (numel(s.shape) + 15) / 16 * 16;
-  w.storage_.assign(total + 16, 0.0f);
-  const auto addr = reinterpret_cast<std::uintptr_t>(w.storage_.data());
-  w.base_ = w.storage_.data() + ((64 - addr % 64) % 64) / sizeof(float);
+  w.allocate(specs);
   std::size_t offset = 0;
   for (const auto& s : specs) {
     const TensorInfo& t = file.expect(s.name, Dtype::kF32, s.shape);
     const std::size_t n = numel(s.shape);
-    file.to_f32(t, std::span<float>(w.base_ + offset, n));
+    float* dst = w.place(s, offset);
+    file.to_f32(t, std::span<float>(dst, n));
     for (std::size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(w.base_[offset + i])) {
+      if (!std::isfinite(dst[i])) {
         throw InitError(where + "tensor \"" + s.name + "\": element " + std::to_string(i) +
                         " is not finite");
       }
     }
-    w.index_[s.name] = {offset, n};
-    w.parameters_ += n;
-    offset += (n + 15) / 16 * 16;
   }
 
   const std::size_t da = static_cast<std::size_t>(config.action_dim());
@@ -235,6 +230,53 @@ PolicyWeights PolicyWeights::load(const std::string& path, const PolicyConfig& c
   }
   const std::string what = where + "normalizer.action";
   w.normalizer_ = MinMaxNormalizer(stats[0], stats[1], what.c_str());
+  return w;
+}
+
+void PolicyWeights::allocate(const std::vector<TensorSpec>& specs) {
+  std::size_t total = 0;
+  for (const auto& s : specs) total += (numel(s.shape) + 15) / 16 * 16;
+  storage_.assign(total + 16, 0.0f);
+  const auto addr = reinterpret_cast<std::uintptr_t>(storage_.data());
+  base_ = storage_.data() + ((64 - addr % 64) % 64) / sizeof(float);
+}
+
+float* PolicyWeights::place(const TensorSpec& s, std::size_t& offset) {
+  const std::size_t n = numel(s.shape);
+  float* p = base_ + offset;
+  index_[s.name] = {offset, n};
+  parameters_ += n;
+  offset += (n + 15) / 16 * 16;  // every tensor starts 64-byte aligned
+  return p;
+}
+
+PolicyWeights PolicyWeights::from_tensors(
+    const PolicyConfig& config, const MinMaxNormalizer& actions,
+    const std::map<std::string, std::vector<float>>& tensors) {
+  config.validate();
+  if (actions.dim() != static_cast<std::size_t>(config.action_dim())) {
+    throw InitError("policy weights: normaliser has " + std::to_string(actions.dim()) +
+                    " dimensions, action_dim is " + std::to_string(config.action_dim()));
+  }
+  const auto specs = policy_tensor_specs(config);
+  if (tensors.size() != specs.size()) {
+    throw InitError("policy weights: " + std::to_string(tensors.size()) + " tensors given, the " +
+                    "layout has " + std::to_string(specs.size()));
+  }
+  PolicyWeights w;
+  w.allocate(specs);
+  std::size_t offset = 0;
+  for (const auto& s : specs) {
+    auto it = tensors.find(s.name);
+    if (it == tensors.end()) throw InitError("policy weights: tensor \"" + s.name + "\" missing");
+    if (it->second.size() != numel(s.shape)) {
+      throw InitError("policy weights: tensor \"" + s.name + "\" has " +
+                      std::to_string(it->second.size()) + " values, expected " +
+                      std::to_string(numel(s.shape)));
+    }
+    std::copy(it->second.begin(), it->second.end(), w.place(s, offset));
+  }
+  w.normalizer_ = actions;
   return w;
 }
 

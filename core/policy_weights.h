@@ -54,6 +54,11 @@ class PolicyWeights {
   // Reads, validates against `config` (see above) and converts.
   static PolicyWeights load(const std::string& path, const PolicyConfig& config);
 
+  // The same from memory (benchmarks, tools): `tensors` must hold exactly the spec's names,
+  // each with numel floats; InitError naming the tensor otherwise.
+  static PolicyWeights from_tensors(const PolicyConfig& config, const MinMaxNormalizer& actions,
+                                    const std::map<std::string, std::vector<float>>& tensors);
+
   // Name -> data (exactly the spec's numel). InitError naming the tensor if unknown.
   std::span<const float> tensor(std::string_view name) const;
   const float* data(std::string_view name) const { return tensor(name).data(); }
@@ -65,6 +70,8 @@ class PolicyWeights {
 
  private:
   PolicyWeights() = default;
+  void allocate(const std::vector<TensorSpec>& specs);
+  float* place(const TensorSpec& spec, std::size_t& offset);
   std::vector<float> storage_;
   float* base_ = nullptr;
   std::map<std::string, std::pair<std::size_t, std::size_t>, std::less<>> index_;

@@ -1,0 +1,72 @@
+#include "platform/policy_config_yaml.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+
+#include "core/init_error.h"
+
+namespace gendp {
+namespace {
+
+const std::filesystem::path kConfigs =
+    std::filesystem::path(__FILE__).parent_path().parent_path() / "configs";
+
+void expect_same(const PolicyConfig& a, const PolicyConfig& b) {
+  EXPECT_EQ(a.architecture_metadata(), b.architecture_metadata());
+  EXPECT_EQ(a.diffusion.sampler, b.diffusion.sampler);
+  EXPECT_EQ(a.diffusion.num_inference_steps, b.diffusion.num_inference_steps);
+  EXPECT_EQ(a.n_action_steps, b.n_action_steps);
+}
+
+TEST(PolicyConfigYaml, PresetFilesMatchThePresets) {
+  PolicyConfig paper = PolicyConfig::paper();
+  paper.threads = 2;
+  expect_same(load_policy_config((kConfigs / "policy_paper.yaml").string()), paper);
+  PolicyConfig cpu = PolicyConfig::cpu();
+  cpu.threads = 2;
+  const PolicyConfig loaded = load_policy_config((kConfigs / "policy_cpu.yaml").string());
+  expect_same(loaded, cpu);
+  EXPECT_EQ(loaded.threads, 2);
+}
+
+std::string error_for(const std::function<void(YAML::Node&)>& edit) {
+  YAML::Node root = YAML::LoadFile((kConfigs / "policy_cpu.yaml").string());
+  YAML::Node policy = root["policy"];
+  edit(policy);
+  try {
+    parse_policy_config(policy, "edited.yaml");
+  } catch (const InitError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PolicyConfigYaml, ErrorsNameTheFileAndKey) {
+  EXPECT_EQ(error_for([](YAML::Node&) {}), "");
+  auto has = [](const std::string& msg, const std::string& part) {
+    return msg.find(part) != std::string::npos;
+  };
+  std::string m = error_for([](YAML::Node& p) { p["unet"].remove("kernel_size"); });
+  EXPECT_TRUE(has(m, "edited.yaml") && has(m, "policy.unet.kernel_size") && has(m, "missing")) << m;
+  m = error_for([](YAML::Node& p) { p["encoder"]["sa1"]["radius"] = "wide"; });
+  EXPECT_TRUE(has(m, "policy.encoder.sa1.radius")) << m;
+  m = error_for([](YAML::Node& p) { p["unet"]["attention"] = true; });
+  EXPECT_TRUE(has(m, "attention")) << m;
+  m = error_for([](YAML::Node& p) { p["diffusion"]["sampler"] = "euler"; });
+  EXPECT_TRUE(has(m, "policy.diffusion.sampler") && has(m, "euler")) << m;
+  m = error_for([](YAML::Node& p) { p["encoder"]["ball_query_padding"] = "zeros"; });
+  EXPECT_TRUE(has(m, "ball_query_padding")) << m;
+  m = error_for([](YAML::Node& p) { p.remove("encoder"); });
+  EXPECT_TRUE(has(m, "policy.encoder")) << m;
+  m = error_for([](YAML::Node& p) { p["unet"]["n_groups"] = 7; });  // validate(), with the file
+  EXPECT_TRUE(has(m, "edited.yaml") && has(m, "unet.n_groups")) << m;
+  m = error_for([](YAML::Node& p) { p["encoder"]["sa3_mlp"] = "big"; });
+  EXPECT_TRUE(has(m, "policy.encoder.sa3_mlp")) << m;
+}
+
+}  // namespace
+}  // namespace gendp
