@@ -169,6 +169,12 @@ void write_file(const std::string& path, const std::string& tmp, const Episode& 
                   v.depth.data(), gzip);
     f64(base + "_intrinsic", {T, 3, 3}, v.intrinsic);
     f64(base + "_extrinsic", {T, 4, 4}, v.extrinsic);
+    if (!v.part_labels.empty())
+      write_dataset(path, file.get(), base + "_part_label", H5T_STD_U16LE, H5T_NATIVE_UINT16,
+                    {T, H, W}, v.part_labels.data(), gzip);
+    if (!v.instance_labels.empty())
+      write_dataset(path, file.get(), base + "_instance_label", H5T_STD_U16LE, H5T_NATIVE_UINT16,
+                    {T, H, W}, v.instance_labels.data(), gzip);
   }
   Handle scalar(H5Screate(H5S_SCALAR), H5Sclose);
   Handle btype = bool_enum_type();
@@ -359,6 +365,9 @@ void Episode::validate(const std::string& what) const {
     need((v.name + "_depth").c_str(), v.depth.size(), px);
     need((v.name + "_intrinsic").c_str(), v.intrinsic.size(), T * 9);
     need((v.name + "_extrinsic").c_str(), v.extrinsic.size(), T * 16);
+    if (!v.part_labels.empty()) need((v.name + "_part_label").c_str(), v.part_labels.size(), px);
+    if (!v.instance_labels.empty())
+      need((v.name + "_instance_label").c_str(), v.instance_labels.size(), px);
   }
 }
 
@@ -491,6 +500,12 @@ Episode read_episode(const std::string& path, const std::vector<std::string>& re
         read_uint<std::uint16_t>(path, f, base + "_depth", {T, H, W}, H5T_NATIVE_UINT16, "uint16");
     v.intrinsic = read_f64(path, f, base + "_intrinsic", {T, 3, 3});
     v.extrinsic = read_f64(path, f, base + "_extrinsic", {T, 4, 4});
+    if (link_exists(f, base + "_part_label"))
+      v.part_labels = read_uint<std::uint16_t>(path, f, base + "_part_label", {T, H, W},
+                                               H5T_NATIVE_UINT16, "uint16");
+    if (link_exists(f, base + "_instance_label"))
+      v.instance_labels = read_uint<std::uint16_t>(path, f, base + "_instance_label", {T, H, W},
+                                                   H5T_NATIVE_UINT16, "uint16");
     e.views.push_back(std::move(v));
   }
   e.height = static_cast<int>(H);

@@ -16,6 +16,10 @@
 //   observations/images/<view>_intrinsic     (T, 3, 3)    float64
 //   observations/images/<view>_extrinsic     (T, 4, 4)    float64 world-in-camera
 //   attribute `sim` on the file root: bool (h5py's enum {FALSE, TRUE} over int8)
+// gendp's simulated episodes add, per view, the twin's rendered labels (optional; other
+// readers ignore them, the `twin-parts` backbone needs them to recompute features):
+//   observations/images/<view>_part_label      (T, H, W)    uint16
+//   observations/images/<view>_instance_label  (T, H, W)    uint16
 // Each dataset also carries a uint64 attribute `gendp_content_hash` (a hash of its values)
 // that the reader checks when present; other readers ignore it. The file uses the HDF5 1.8+
 // format (checksummed metadata), readable by h5py.
@@ -40,6 +44,8 @@ struct EpisodeView {
   std::vector<std::uint16_t> depth;  // T * H * W
   std::vector<double> intrinsic;     // T * 9, row-major
   std::vector<double> extrinsic;     // T * 16, row-major world-in-camera
+  // Simulated episodes only (empty otherwise): the twin's per-pixel labels, T * H * W each.
+  std::vector<std::uint16_t> part_labels, instance_labels;
 };
 
 struct Episode {

@@ -61,6 +61,10 @@ void ViewRecorder::record(const Scene& scene, const Lighting& lighting, Episode&
     const RenderedView& r = latest_[v];
     ev.color.insert(ev.color.end(), r.rgb.begin(), r.rgb.end());
     ev.depth.insert(ev.depth.end(), r.depth_mm.begin(), r.depth_mm.end());
+    // The labels travel with simulated episodes: the twin-parts backbone reads them when
+    // training recomputes the fields.
+    ev.part_labels.insert(ev.part_labels.end(), r.part.begin(), r.part.end());
+    ev.instance_labels.insert(ev.instance_labels.end(), r.instance.begin(), r.instance.end());
     const auto k = cameras_[v].intrinsic_matrix();
     const auto x = cameras_[v].extrinsic_matrix();
     ev.intrinsic.insert(ev.intrinsic.end(), k.begin(), k.end());

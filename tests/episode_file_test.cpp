@@ -99,6 +99,8 @@ void expect_same(const Episode& a, const Episode& b) {
     EXPECT_EQ(v.depth, w->depth) << v.name;
     EXPECT_EQ(v.intrinsic, w->intrinsic) << v.name;
     EXPECT_EQ(v.extrinsic, w->extrinsic) << v.name;
+    EXPECT_EQ(v.part_labels, w->part_labels) << v.name;
+    EXPECT_EQ(v.instance_labels, w->instance_labels) << v.name;
   }
 }
 
@@ -127,6 +129,25 @@ TEST(EpisodeFile, RoundTripsOneAndTwoArmsAnyNumberOfViews) {
   }
   EXPECT_EQ(files, 3);
   EXPECT_EQ(fs::path(episode_path("/x", 7)).filename(), "episode_7.hdf5");
+}
+
+TEST(EpisodeFile, SimulatedLabelsRoundTripAndAreOptional) {
+  TempDir dir;
+  Episode e = make_episode(2, 1, 2);
+  const std::size_t px = 2 * 6 * 8;
+  e.views[0].part_labels.resize(px);
+  e.views[0].instance_labels.resize(px);
+  for (std::size_t i = 0; i < px; ++i) {
+    e.views[0].part_labels[i] = static_cast<std::uint16_t>(i % 5);
+    e.views[0].instance_labels[i] = static_cast<std::uint16_t>(100 + i % 3);
+  }
+  const std::string path = episode_path(dir.path.string(), 1);
+  write_episode(path, e);
+  const Episode back = read_episode(path);
+  expect_same(e, back);
+  EXPECT_TRUE(back.view("right_bottom_view")->part_labels.empty());  // absent = empty
+  e.views[0].part_labels.pop_back();
+  EXPECT_THROW(write_episode(episode_path(dir.path.string(), 2), e), InitError);
 }
 
 TEST(EpisodeFile, LayoutIsTheAuthorsOneFramePerChunkGzip) {
