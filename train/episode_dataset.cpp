@@ -1,0 +1,261 @@
+#include "train/episode_dataset.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "core/init_error.h"
+#include "core/rotation_repr.h"
+#include "core/safetensors.h"
+#include "platform/field_config_yaml.h"
+#include "train/torch_view.h"
+
+namespace gendp::train {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> list_episode_files(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw InitError("episodes: '" + dir + "' is not a directory");
+  static const std::regex kName(R"(episode_(\d+)\.hdf5)");
+  std::vector<std::pair<std::int64_t, std::string>> found;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    std::smatch m;
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && std::regex_match(name, m, kName)) {
+      found.emplace_back(std::stoll(m[1]), e.path().string());
+    }
+  }
+  if (found.empty()) throw InitError("episodes: no episode_<k>.hdf5 files in '" + dir + "'");
+  std::sort(found.begin(), found.end());
+  std::vector<std::string> out;
+  for (auto& f : found) out.push_back(f.second);
+  return out;
+}
+
+std::vector<float> cartesian_to_action10(const Episode& e) {
+  const int arms = e.arms;
+  std::vector<float> out(static_cast<std::size_t>(e.frames * 10 * arms));
+  for (std::int64_t t = 0; t < e.frames; ++t) {
+    for (int a = 0; a < arms; ++a) {
+      const double* c = &e.cartesian_action[(t * arms + a) * 7];
+      float* o = &out[(t * arms + a) * 10];
+      const Rot6d r6 = euler_xyz_to_rot6d(Eigen::Vector3d(c[3], c[4], c[5]));
+      o[0] = static_cast<float>(c[0]);
+      o[1] = static_cast<float>(c[1]);
+      o[2] = static_cast<float>(c[2]);
+      for (int k = 0; k < 6; ++k) o[3 + k] = static_cast<float>(r6[k]);
+      o[9] = static_cast<float>(c[6]);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+std::uint64_t fnv1a(std::uint64_t h, const void* data, std::size_t n) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  return h;
+}
+
+std::uint64_t hash_file(std::uint64_t h, const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InitError("'" + path + "': cannot open");
+  std::vector<char> buf(1 << 20);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    h = fnv1a(h, buf.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  return h;
+}
+
+std::string cache_key(const std::string& file, const DatasetSpec& spec) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  const std::string fmt = "gendp-field-cache-v1;";
+  h = fnv1a(h, fmt.data(), fmt.size());
+  h = hash_file(h, file);
+  const std::string cfg = describe_field_config(spec.pipeline) + "|" + spec.backbone_key;
+  h = fnv1a(h, cfg.data(), cfg.size());
+  h = fnv1a(h, spec.reference_descriptors.data(), spec.reference_descriptors.size() * 4);
+  h = hash_file(h, spec.urdf_path);
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+Eigen::Isometry3d base_pose(const Episode& e, int arm) {
+  Eigen::Isometry3d b = Eigen::Isometry3d::Identity();
+  const double* m = &e.robot_base_pose_in_world[arm * 16];  // frame 0
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) b.matrix()(r, c) = m[r * 4 + c];
+  }
+  return b;
+}
+
+// Computes the fields of every frame. InitError naming the file (and key/frame) on failure.
+EpisodeTensors compute_episode(const std::string& file, const Episode& ep, const DatasetSpec& spec,
+                               const std::shared_ptr<const RobotModel>& model,
+                               FeatureBackbone* backbone, DatasetReport* report) {
+  const SemanticFieldConfig& fc = spec.pipeline.field;
+  std::vector<ArmPlacement> arms;
+  for (int a = 0; a < ep.arms; ++a)
+    arms.push_back({"arm" + std::to_string(a), model, base_pose(ep, a)});
+  RobotSet robots(arms);
+  if (ep.full_joint_pos_dim != robots.num_positions()) {
+    throw InitError("episode '" + file + "': observations/full_joint_pos has " +
+                    std::to_string(ep.full_joint_pos_dim) + " columns, the robot description has " +
+                    std::to_string(robots.num_positions()) + " positions");
+  }
+  if (ep.height != fc.image_height || ep.width != fc.image_width) {
+    throw InitError("episode '" + file + "': images are " + std::to_string(ep.height) + "x" +
+                    std::to_string(ep.width) + ", the field config expects " +
+                    std::to_string(fc.image_height) + "x" + std::to_string(fc.image_width));
+  }
+  ObservationPipeline pipe(spec.pipeline, robots, backbone, spec.reference_descriptors);
+  const int V = fc.num_views();
+  std::vector<const EpisodeView*> views(V);
+  for (int v = 0; v < V; ++v) {
+    views[v] = ep.view(fc.views[v]);
+    if (!views[v]) {
+      throw InitError("episode '" + file + "': observations/images/" + fc.views[v] +
+                      "_color missing (view required by the field config)");
+    }
+  }
+  const int C = fc.output_channels(), N = fc.num_points;
+  const std::size_t pix = static_cast<std::size_t>(ep.height) * ep.width;
+  EpisodeTensors out;
+  out.name = fs::path(file).filename().string();
+  out.fields = torch::empty({ep.frames, C, N});
+  std::vector<CameraModel> cams(V);
+  std::vector<ObservationView> ov(V);
+  for (std::int64_t t = 0; t < ep.frames; ++t) {
+    for (int v = 0; v < V; ++v) {
+      const EpisodeView& ev = *views[v];
+      Matrix3Rows k;
+      Matrix4Rows x;
+      std::copy_n(&ev.intrinsic[t * 9], 9, k.begin());
+      std::copy_n(&ev.extrinsic[t * 16], 16, x.begin());
+      try {
+        cams[v] = CameraModel::make(ev.name, k, x, ep.width, ep.height);
+      } catch (const InitError& e) {
+        throw InitError("episode '" + file + "': frame " + std::to_string(t) +
+                        ": observations/images/" + ev.name + "_intrinsic/_extrinsic: " + e.what());
+      }
+      ov[v].camera = &cams[v];
+      ov[v].color = {&ev.color[t * pix * 3], ep.height, ep.width};
+      ov[v].depth = {&ev.depth[t * pix], ep.height, ep.width};
+      ov[v].part_labels = ev.part_labels.empty()
+                              ? LabelImageView{}
+                              : LabelImageView{&ev.part_labels[t * pix], ep.height, ep.width};
+      ov[v].instance_labels =
+          ev.instance_labels.empty()
+              ? LabelImageView{}
+              : LabelImageView{&ev.instance_labels[t * pix], ep.height, ep.width};
+    }
+    const std::span<const double> q(&ep.full_joint_pos[t * ep.full_joint_pos_dim],
+                                    static_cast<std::size_t>(ep.full_joint_pos_dim));
+    const StepStatus s = pipe.step(ov, q);
+    if (!s.ok()) {
+      if (report) ++report->failed_frames;
+      throw InitError("episode '" + file + "': frame " + std::to_string(t) +
+                      ": field step failed: " + step_code_name(s.code) + " (" + s.detail + ")");
+    }
+    const auto o = pipe.output();
+    std::copy(o.begin(), o.end(), out.fields[t].data_ptr<float>());
+  }
+  auto act = cartesian_to_action10(ep);
+  out.actions = tensor_view(act.data(), {ep.frames, 10 * ep.arms}).clone();
+  return out;
+}
+
+void write_cache(const std::string& path, const EpisodeTensors& e, const std::string& source) {
+  const auto f = e.fields.contiguous(), a = e.actions.contiguous();
+  std::vector<TensorToWrite> ts(2);
+  ts[0] = {"actions",
+           Dtype::kF32,
+           {a.size(0), a.size(1)},
+           {reinterpret_cast<const std::byte*>(a.data_ptr<float>()),
+            static_cast<std::size_t>(a.numel()) * 4}};
+  ts[1] = {"fields",
+           Dtype::kF32,
+           {f.size(0), f.size(1), f.size(2)},
+           {reinterpret_cast<const std::byte*>(f.data_ptr<float>()),
+            static_cast<std::size_t>(f.numel()) * 4}};
+  write_safetensors(path, ts, {{"gendp.cache.source", source}});  // tmp + rename inside
+}
+
+bool read_cache(const std::string& path, const DatasetSpec& spec, EpisodeTensors* out) {
+  if (!fs::exists(path)) return false;
+  const auto file = SafetensorsFile::read(path);
+  const TensorInfo* f = file.find("fields");
+  const TensorInfo* a = file.find("actions");
+  const SemanticFieldConfig& fc = spec.pipeline.field;
+  if (!f || !a || f->shape.size() != 3 || a->shape.size() != 2 ||
+      f->shape[1] != fc.output_channels() || f->shape[2] != fc.num_points ||
+      a->shape[0] != f->shape[0]) {
+    throw InitError("field cache '" + path + "': unexpected tensors; delete the file to rebuild");
+  }
+  out->fields = torch::empty({f->shape[0], f->shape[1], f->shape[2]});
+  out->actions = torch::empty({a->shape[0], a->shape[1]});
+  file.to_f32(*f, {out->fields.data_ptr<float>(), static_cast<std::size_t>(out->fields.numel())});
+  file.to_f32(*a, {out->actions.data_ptr<float>(), static_cast<std::size_t>(out->actions.numel())});
+  return true;
+}
+
+}  // namespace
+
+std::vector<EpisodeTensors> load_episode_tensors(const std::vector<std::string>& files,
+                                                 const DatasetSpec& spec, bool skip_bad,
+                                                 DatasetReport* report,
+                                                 const std::function<void(int, int)>& progress) {
+  DatasetReport local;
+  DatasetReport& r = report ? *report : local;
+  std::shared_ptr<const RobotModel> model;
+  std::unique_ptr<FeatureBackbone> backbone;
+  std::vector<EpisodeTensors> out;
+  if (!spec.cache_dir.empty()) fs::create_directories(spec.cache_dir);
+  int done = 0;
+  for (const std::string& file : files) {
+    try {
+      const std::string key = cache_key(file, spec);
+      const std::string cache =
+          spec.cache_dir.empty() ? ""
+                                 : (fs::path(spec.cache_dir) /
+                                    (fs::path(file).stem().string() + "-" + key + ".safetensors"))
+                                       .string();
+      EpisodeTensors e;
+      e.name = fs::path(file).filename().string();
+      if (!cache.empty() && read_cache(cache, spec, &e)) {
+        ++r.cache_hits;
+      } else {
+        const auto t0 = std::chrono::steady_clock::now();
+        const Episode ep = read_episode(file, spec.pipeline.field.views);
+        if (!model) {
+          model = std::make_shared<const RobotModel>(RobotModel::from_urdf_file(spec.urdf_path));
+        }
+        if (!backbone && spec.pipeline.field.num_semantic > 0) {
+          if (!spec.make_backbone) throw InitError("dataset: semantic channels need a backbone");
+          backbone = spec.make_backbone();
+        }
+        e = compute_episode(file, ep, spec, model, backbone.get(), &r);
+        r.precompute_seconds +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (!cache.empty()) write_cache(cache, e, file);
+      }
+      r.frames += e.fields.size(0);
+      ++r.loaded;
+      out.push_back(std::move(e));
+    } catch (const std::exception& ex) {
+      if (!skip_bad) throw;
+      ++r.skipped;
+      r.skipped_messages.push_back(ex.what());
+    }
+    if (progress) progress(++done, static_cast<int>(files.size()));
+  }
+  return out;
+}
+
+}  // namespace gendp::train
