@@ -45,8 +45,9 @@ StepStatus ColorPoolBackbone::compute(const BackboneInput& in, FeatureGridSpan o
         }
       }
       const double n = 255.0 * (y1 - y0) * (x1 - x0);
-      const float m[3] = {static_cast<float>(sum[0] / n), static_cast<float>(sum[1] / n),
-                          static_cast<float>(sum[2] / n)};
+      const float m[3] = {static_cast<float>(sum[0] / n - 0.5),
+                          static_cast<float>(sum[1] / n - 0.5),
+                          static_cast<float>(sum[2] / n - 0.5)};
       float* f = out.data + (static_cast<std::size_t>(r) * s.grid_w + c) * s.dim;
       for (int k = 0; k < s.dim; ++k) {
         f[k] = mix_[k * 3] * m[0] + mix_[k * 3 + 1] * m[1] + mix_[k * 3 + 2] * m[2];

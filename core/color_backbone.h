@@ -1,9 +1,10 @@
 #pragma once
 // A trivial, deterministic FeatureBackbone for tests and tools: each patch's feature is a
-// fixed linear mix of the patch's mean colour. Patch (r, c) covers image rows
-// [r H / h, (r + 1) H / h) and columns [c W / w, (c + 1) W / w); its mean RGB m in [0, 1]^3
-// gives feature k = sum_c M[k][c] m_c with M[k][c] = ((k * 3 + c) * 2654435761 mod 1000) / 500 - 1
-// for k >= 3 and M = identity for k < 3 (so the first channels are the mean colour itself).
+// fixed linear mix of the patch's centred mean colour. Patch (r, c) covers image rows
+// [r H / h, (r + 1) H / h) and columns [c W / w, (c + 1) W / w); its mean RGB in [0, 1]^3
+// minus 0.5 (centred, so cosine similarity tells colours apart) is m, and feature
+// k = sum_c M[k][c] m_c with M[k][c] = ((k * 3 + c) * 2654435761 mod 1000) / 500 - 1 for
+// k >= 3 and M = identity for k < 3 (the first channels are the centred colour itself).
 // Not a vision model: it labels every result "color-pool (test)".
 #include <vector>
 

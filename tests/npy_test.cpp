@@ -314,7 +314,7 @@ TEST(ReferenceDescriptors, AveragesThePatchUnderEachClick) {
   ASSERT_EQ(d.dim, dim);
   double mean[3] = {0, 0, 0};
   for (int i = 0; i < 4; ++i)
-    for (int c = 0; c < 3; ++c) mean[c] += colours[i][c] / 255.0 / 4;
+    for (int c = 0; c < 3; ++c) mean[c] += (colours[i][c] / 255.0 - 0.5) / 4;
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(d.data[c], mean[c], 1e-6);
   for (int k = 3; k < dim; ++k) {  // the fixed mix, by hand
     double want = 0;
@@ -324,7 +324,15 @@ TEST(ReferenceDescriptors, AveragesThePatchUnderEachClick) {
     }
     EXPECT_NEAR(d.data[k], want, 1e-6);
   }
-  for (int k = 0; k < dim; ++k) EXPECT_EQ(d.data[dim + k], 0.0f);
+  // Descriptor 1 clicked black patches: the centred colour (-0.5, -0.5, -0.5), mixed.
+  for (int k = 0; k < dim; ++k) {
+    double want = k < 3 ? -0.5 : 0.0;
+    for (int c = 0; k >= 3 && c < 3; ++c) {
+      const unsigned long long h = (static_cast<unsigned long long>(k) * 3 + c) * 2654435761ull;
+      want += (static_cast<double>(h % 1000) / 500.0 - 1.0) * -0.5;
+    }
+    EXPECT_NEAR(d.data[dim + k], want, 1e-6);
+  }
 
   int row, col;
   patch_under_click(backbone.shape(), 9.99, 10.0, &row, &col);
@@ -370,10 +378,13 @@ TEST(ColorPoolBackbone, PoolsPatchesWithoutAllocatingAndChecksSizes) {
   ASSERT_TRUE(backbone.compute(in, {grid.data(), 24, 32, 384}).ok());
   EXPECT_EQ(allocs.allocations(), 0u);
   const float* f = &grid[(10 * 32 + 15) * 384];
-  EXPECT_NEAR(f[0], 1.0f, 1e-6);
-  EXPECT_NEAR(f[1], 0.2f, 1e-6);
-  EXPECT_NEAR(f[2], 0.4f, 1e-6);
-  for (int k = 0; k < 384; ++k) EXPECT_EQ(grid[k], 0.0f);  // black patch (0, 0)
+  EXPECT_NEAR(f[0], 0.5f, 1e-6);  // centred: 255 / 255 - 0.5
+  EXPECT_NEAR(f[1], -0.3f, 1e-6);
+  EXPECT_NEAR(f[2], -0.1f, 1e-6);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(grid[k], -0.5f);  // black patch (0, 0)
+  std::vector<float> again(grid.size());
+  ASSERT_TRUE(backbone.compute(in, {again.data(), 24, 32, 384}).ok());
+  EXPECT_EQ(again, grid);  // deterministic
   EXPECT_EQ(backbone.compute(in, {grid.data(), 24, 31, 384}).code, StepCode::kBadInput);
   in.color.width = 300;
   EXPECT_EQ(backbone.compute(in, {grid.data(), 24, 32, 384}).code, StepCode::kBadInput);

@@ -141,7 +141,7 @@ std::string write_demo_scene(const std::string& dir, int feature_dim) {
   scene.box = test::SceneBox{{-0.06, 0.05, 0.03}, {0.06, 0.17, 0.15}};
   const char* names[4] = {"left_bottom_view", "right_bottom_view", "left_top_view",
                           "right_top_view"};
-  const std::uint8_t colours[4][3] = {{150, 120, 90}, {220, 40, 40}, {40, 80, 220}, {0, 0, 0}};
+  const std::uint8_t colours[4][3] = {{100, 150, 100}, {220, 40, 40}, {40, 80, 220}, {0, 0, 0}};
   std::mt19937 rng(1);
   YAML::Emitter y;
   y << YAML::BeginMap << YAML::Key << "task" << YAML::Value << "hang_mug";
