@@ -33,6 +33,45 @@ double rim_outer_radius(const ObjectInstance& mug, const Eigen::Vector3d& d) {
   return best > 0.0 ? best : mug.mug->body_radius;
 }
 
+// The point of the handle opening (mug frame, handle plane y = 0) with the most vertical
+// clearance: scanning x between the body wall and the handle's centre line, the gap between
+// the handle's lowest vertex above and highest vertex below. A small or half-round handle's
+// clearance at the key frame's handle_centre can be less than the branch needs.
+Eigen::Vector3d threading_point(const ObjectInstance& mug) {
+  const MugKeyFrames& key = *mug.mug;
+  const TriangleMesh& m = mug.mesh;
+  std::vector<Eigen::Vector3d> handle;
+  double wall = 0.0;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    for (std::uint32_t vi : m.triangles[t]) {
+      const auto& v = m.positions[vi];
+      if (std::fabs(v[1]) > 0.003) continue;
+      if (m.part[t] == kPartMugHandle) {
+        handle.emplace_back(v[0], v[1], v[2]);
+      } else if (m.part[t] == kPartMugBody || m.part[t] == kPartMugRim) {
+        wall = std::max(wall, static_cast<double>(v[0]));  // widest wall (taper: the top)
+      }
+    }
+  }
+  Eigen::Vector3d best = vec(key.handle_centre);
+  if (handle.empty() || wall <= 0.0) return best;
+  double best_gap = -1.0;
+  for (double x = wall + 0.008; x <= key.handle_centre[0] + 0.006; x += 0.001) {
+    double upper = 1e9, lower = -1e9;
+    for (const auto& h : handle) {
+      if (std::fabs(h.x() - x) > 0.0015) continue;
+      if (h.z() > key.handle_centre[2]) upper = std::min(upper, h.z());
+      if (h.z() < key.handle_centre[2]) lower = std::max(lower, h.z());
+    }
+    if (upper > 1e8 || lower < -1e8) continue;
+    if (upper - lower > best_gap) {
+      best_gap = upper - lower;
+      best = Eigen::Vector3d(x, 0.0, 0.5 * (upper + lower));
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 HangMugOracle::HangMugOracle(HangMugTask& task, int grasp_mode)
@@ -67,7 +106,8 @@ HangMugOracle::HangMugOracle(HangMugTask& task, int grasp_mode)
   const double along[kNumGraspModes] = {0.45, 0.35, 0.55};
   const Eigen::Vector3d hang_point = root + along[mode_] * length * branch_dir_;
   hang_mug_.linear() = r_hang;
-  hang_mug_.translation() = hang_point - r_hang * vec(key.handle_centre);
+  thread_point_ = threading_point(task_.mug());
+  hang_mug_.translation() = hang_point - r_hang * thread_point_;
 
   // Of the two top-down grasps (the gripper is symmetric) take the one that keeps the wrist
   // closest to its home yaw at both ends of the mug's turn.
@@ -164,10 +204,9 @@ Action10 HangMugOracle::next_action() {
     case Phase::kPreHang: {
       // Handle opening 4 cm beyond the branch tip (then straight down onto that point when
       // coming from above).
-      const MugKeyFrames& key = *task_.mug().mug;
       const TreeKeyFrames& tree = *task_.tree().tree;
       const Eigen::Vector3d tip = task_.tree_pose() * vec(tree.branch_tip);
-      const Eigen::Vector3d hang_point = hang_mug_ * vec(key.handle_centre);
+      const Eigen::Vector3d hang_point = hang_mug_ * thread_point_;
       Eigen::Isometry3d pre = hang_mug_;
       pre.translation() += (tip - hang_point) + 0.04 * branch_dir_;
       if (phase_ == Phase::kAbovePreHang) {

@@ -54,6 +54,7 @@ class HangMugOracle {
   Eigen::Isometry3d mug_in_tcp_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d hang_mug_ = Eigen::Isometry3d::Identity();  // mug pose on the branch
   Eigen::Vector3d branch_dir_ = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d thread_point_ = Eigen::Vector3d::Zero();  // mug frame, on the branch
 };
 
 }  // namespace gendp::sim
