@@ -156,14 +156,18 @@ void PolicyData::predict_noise(const float* x, float t, const float* global_cond
   model_.unet().predict(x, t, global_cond, unet_buffers_, eps, ex);
 }
 
-StepStatus policy_sample(const PolicyModel& model, PolicyData& data, const float* global_cond,
-                         std::uint64_t seed, Executor& ex) {
+StepStatus sample_impl(const PolicyModel& model, PolicyData& data, const float* global_cond,
+                       std::uint64_t seed, const float* noise, Executor& ex) {
   const PolicyConfig& c = model.config();
   data.has_action_ = false;
   const auto H = static_cast<std::size_t>(c.horizon);
   const auto D = static_cast<std::size_t>(c.action_dim());
   float* x = data.trajectory_.data();
-  k::philox_normal(seed, 0, 0, data.trajectory_);
+  if (noise) {
+    std::memcpy(x, noise, H * D * sizeof(float));
+  } else {
+    k::philox_normal(seed, 0, 0, data.trajectory_);
+  }
   const bool ddpm = c.diffusion.sampler == SamplerKind::kDdpm;
   const std::size_t steps = model.timesteps_.size();
   for (std::size_t s = 0; s < steps; ++s) {
@@ -178,7 +182,11 @@ StepStatus policy_sample(const PolicyModel& model, PolicyData& data, const float
     }
     if (ddpm) {
       const k::DdpmStepPlan& p = model.ddpm_plans_[s];
-      if (p.add_noise) k::philox_normal(seed, 1 + s, 0, data.noise_);
+      if (p.add_noise && noise) {
+        std::memcpy(data.noise_.data(), noise + (1 + s) * H * D, H * D * sizeof(float));
+      } else if (p.add_noise) {
+        k::philox_normal(seed, 1 + s, 0, data.noise_);
+      }
       (void)k::ddpm_step(
           p, data.eps_, data.trajectory_,
           p.add_noise ? std::span<const float>(data.noise_) : std::span<const float>(),
@@ -195,6 +203,16 @@ StepStatus policy_sample(const PolicyModel& model, PolicyData& data, const float
   }
   data.has_action_ = true;
   return StepStatus::success();
+}
+
+StepStatus policy_sample(const PolicyModel& model, PolicyData& data, const float* global_cond,
+                         std::uint64_t seed, Executor& ex) {
+  return sample_impl(model, data, global_cond, seed, nullptr, ex);
+}
+
+StepStatus policy_sample_with_noise(const PolicyModel& model, PolicyData& data,
+                                    const float* global_cond, const float* noise, Executor& ex) {
+  return sample_impl(model, data, global_cond, 0, noise, ex);
 }
 
 StepStatus policy_step(const PolicyModel& model, PolicyData& data,

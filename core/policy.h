@@ -43,6 +43,12 @@ StepStatus policy_step(const PolicyModel& model, PolicyData& data,
                        Executor& executor);
 StepStatus policy_sample(const PolicyModel& model, PolicyData& data, const float* global_cond,
                          std::uint64_t seed, Executor& executor);
+StepStatus policy_sample_with_noise(const PolicyModel& model, PolicyData& data,
+                                    const float* global_cond, const float* noise,
+                                    Executor& executor);
+// Internal: the one implementation behind both (noise == nullptr: Philox from seed).
+StepStatus sample_impl(const PolicyModel& model, PolicyData& data, const float* global_cond,
+                       std::uint64_t seed, const float* noise, Executor& executor);
 
 class PolicyModel {
  public:
@@ -64,8 +70,8 @@ class PolicyModel {
 
  private:
   friend class PolicyData;
-  friend StepStatus policy_sample(const PolicyModel&, PolicyData&, const float*, std::uint64_t,
-                                  Executor&);
+  friend StepStatus sample_impl(const PolicyModel&, PolicyData&, const float*, std::uint64_t,
+                                const float*, Executor&);
   PolicyConfig config_;
   PolicyWeights weights_;
   PointEncoder encoder_;
@@ -108,8 +114,8 @@ class PolicyData {
  private:
   friend StepStatus policy_step(const PolicyModel&, PolicyData&, std::span<const float* const>,
                                 std::uint64_t, Executor&);
-  friend StepStatus policy_sample(const PolicyModel&, PolicyData&, const float*, std::uint64_t,
-                                  Executor&);
+  friend StepStatus sample_impl(const PolicyModel&, PolicyData&, const float*, std::uint64_t,
+                                const float*, Executor&);
   struct Handles {
     std::vector<PointEncoder::Plan> encoder;
     ConditionalUnet1D::Plan unet;
@@ -140,5 +146,11 @@ StepStatus policy_step(const PolicyModel& model, PolicyData& data,
 // The sampling part alone, from a given global condition (global_cond_dim floats).
 StepStatus policy_sample(const PolicyModel& model, PolicyData& data, const float* global_cond,
                          std::uint64_t seed, Executor& executor);
+// The same with caller noise instead of Philox (gendp parity): (1 + K) blocks of
+// horizon × action_dim floats, block 0 = x_T, block 1 + k = the DDPM noise of step k (unused
+// for DDIM; still required so one layout serves both).
+StepStatus policy_sample_with_noise(const PolicyModel& model, PolicyData& data,
+                                    const float* global_cond, const float* noise,
+                                    Executor& executor);
 
 }  // namespace gendp

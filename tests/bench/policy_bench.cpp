@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -99,12 +100,16 @@ void BM_PolicyStep(benchmark::State& state, std::string preset, int steps, int t
   for (const auto& f : r.frames) frames.push_back(f.data());
   std::uint64_t seed = 0;
   bool ok = true;
+  const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
     ok &= policy_step(*r.model, *r.data, frames, seed++, pool).ok();
     benchmark::DoNotOptimize(r.data->chunk().data());
   }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!ok) state.SkipWithError("policy step failed");
   const double flops = r.model->step_flops();
+  state.counters["gemm_frac"] = flops * static_cast<double>(state.iterations()) / wall / 1e9 /
+                                (threads * measured_gemm_gflops());
   state.counters["GFLOP"] = flops / 1e9;
   state.counters["GFLOP/s"] =
       benchmark::Counter(flops / 1e9, benchmark::Counter::kIsIterationInvariantRate);
@@ -140,8 +145,7 @@ void register_all() {
             ->ComputeStatistics("p50",
                                 [](const std::vector<double>& v) { return percentile(v, 0.5); })
             ->ComputeStatistics("p99",
-                                [](const std::vector<double>& v) { return percentile(v, 0.99); })
-            ->ComputeStatistics("gemm_frac", [](const std::vector<double>&) { return 0.0; });
+                                [](const std::vector<double>& v) { return percentile(v, 0.99); });
       }
     }
   }
