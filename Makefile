@@ -65,8 +65,15 @@ bench: build
 # Instruction counts (valgrind callgrind) of one step over many frames: the worst case and
 # the spread, independent of machine load. Each build/timing/*_timing program zeroes and
 # dumps callgrind's counters around every frame; tests/timing/run.py checks the spread.
-timing-check: build
-	python3 tests/timing/run.py $(BUILD)/timing results/timing $(TIMING_ARGS)
+# valgrind 3.19 cannot decode AVX-512, so the timing build targets x86-64-v3 (AVX2 + FMA,
+# the widest ISA valgrind runs) instead of -march=native; on other CPUs it builds natively.
+TIMING_BUILD ?= build-timing
+TIMING_ARCH := $(shell grep -q avx512f /proc/cpuinfo 2>/dev/null && echo "-DGENDP_NATIVE=OFF -DCMAKE_CXX_FLAGS=-march=x86-64-v3")
+timing-check:
+	cmake -S . -B $(TIMING_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DGENDP_WITH_TORCH=OFF \
+	  -DGENDP_WITH_BULLET=OFF -DGENDP_BENCH=OFF $(TIMING_ARCH)
+	cmake --build $(TIMING_BUILD) -j $(JOBS) --target $$(cd tests/timing && ls *_timing.cpp | sed 's/.cpp$$//')
+	python3 tests/timing/run.py $(TIMING_BUILD)/timing results/timing $(TIMING_ARGS)
 
 format:
 	find $(FORMAT_DIRS) -name '*.h' -o -name '*.cpp' | xargs clang-format -i
@@ -79,4 +86,4 @@ check-aarch64:
 	bash tests/aarch64/check.sh
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(TIMING_BUILD)
