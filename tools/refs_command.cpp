@@ -4,7 +4,9 @@
 //   gendp refs pick --images a.png b.png c.png d.png --count 3 --out mug.npy
 // Images are resized to the backbone input (default 560 x 560, a 40 x 40 patch grid, as the
 // authors do) and every click selects the patch under it; a descriptor averages its clicks.
-// The backbone is the colour-pool test backbone until DINOv2 lands (named in the output).
+// The backbone comes from --backbone FILE (a config with a `backbone:` section, e.g.
+// kind: dinov2; a task config works); without it the colour-pool test backbone is used.
+// The backbone's name is printed with the result.
 //
 // Keypoint file:
 //   images: [a.png, b.png, c.png, d.png]      # relative to this file
@@ -23,10 +25,12 @@
 #include <stdexcept>
 
 #include "core/color_backbone.h"
+#include "core/dinov2_config.h"
 #include "core/init_error.h"
 #include "core/reference_descriptors.h"
 #include "platform/field_pictures.h"
 #include "platform/yaml_overrides.h"
+#include "support/backbone_factory.h"
 
 namespace gendp::tools {
 namespace {
@@ -49,11 +53,34 @@ std::vector<RefImage> load_images(const std::vector<std::string>& paths, int h, 
   return out;
 }
 
+// The backbone for h x w reference images with an (h/14, w/14) patch grid (spec §3).
+BackboneInstance reference_backbone(const std::string& config, int h, int w, int dim) {
+  BackboneInstance b;
+  if (config.empty()) {
+    b.backbone = std::make_unique<ColorPoolBackbone>(BackboneShape{h, w, h / 14, w / 14, dim});
+    return b;
+  }
+  const BackboneSelection sel = load_backbone_config(config);
+  if (sel.kind == "twin-parts") {
+    throw InitError(config +
+                    ": backbone.kind: twin-parts reads rendered part labels, not "
+                    "photos; its references come from the twin's train instances");
+  }
+  SemanticFieldConfig shape;
+  shape.image_height = h;
+  shape.image_width = w;
+  shape.grid_h = h / 14;
+  shape.grid_w = w / 14;
+  shape.feature_dim = sel.dinov2 ? sel.dinov2->arch().dim : dim;
+  return make_backbone(sel, shape, config);
+}
+
 // clicks in original image pixels -> descriptors (and the .npy).
 void compute_and_save(const std::vector<RefImage>& images,
                       std::vector<std::vector<DescriptorClick>> clicks, int h, int w, int dim,
-                      const std::string& out) {
-  ColorPoolBackbone backbone({h, w, h / 14, w / 14, dim});
+                      const std::string& out, const std::string& backbone_config) {
+  BackboneInstance instance = reference_backbone(backbone_config, h, w, dim);
+  FeatureBackbone& backbone = *instance.backbone;
   std::vector<ColorImageView> views;
   for (const RefImage& im : images) views.push_back({im.rgb.data(), h, w});
   for (std::size_t d = 0; d < clicks.size(); ++d) {
@@ -76,7 +103,8 @@ void compute_and_save(const std::vector<RefImage>& images,
               backbone.name());
 }
 
-void from_file(const std::string& path, const std::string& out, int size, int dim) {
+void from_file(const std::string& path, const std::string& out, int size, int dim,
+               const std::string& backbone_config) {
   const YAML::Node root = load_yaml_file(path);
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   if (!root["images"] || !root["images"].IsSequence()) {
@@ -104,7 +132,7 @@ void from_file(const std::string& path, const std::string& out, int size, int di
     }
     clicks.push_back(std::move(list));
   }
-  compute_and_save(load_images(paths, size, size), clicks, size, size, dim, out);
+  compute_and_save(load_images(paths, size, size), clicks, size, size, dim, out, backbone_config);
 }
 
 struct ClickState {
@@ -113,7 +141,7 @@ struct ClickState {
 };
 
 void pick(const std::vector<std::string>& paths, int count, const std::string& out, int size,
-          int dim) {
+          int dim, const std::string& backbone_config) {
   const std::vector<RefImage> images = load_images(paths, size, size);
   std::vector<std::vector<DescriptorClick>> clicks(count);
   const std::string window = "gendp refs pick";
@@ -159,7 +187,7 @@ void pick(const std::vector<std::string>& paths, int count, const std::string& o
   std::ofstream(keypoints) << y.c_str() << "\n";
   std::printf("wrote %s (replay with gendp refs from-file; image paths as given)\n",
               keypoints.c_str());
-  compute_and_save(images, clicks, size, size, dim, out);
+  compute_and_save(images, clicks, size, size, dim, out, backbone_config);
 }
 
 }  // namespace
@@ -169,6 +197,7 @@ void register_refs_command(CLI::App& app) {
       app.add_subcommand("refs", "Reference descriptors (S, D) .npy from clicked keypoints");
   refs->require_subcommand(1);
   static int size = 560, dim = 64;
+  static std::string backbone_config;
 
   auto* file = refs->add_subcommand("from-file", "Headless: keypoints from a YAML list");
   static std::string keypoints, file_out;
@@ -176,7 +205,10 @@ void register_refs_command(CLI::App& app) {
   file->add_option("--out", file_out, "output .npy")->required();
   file->add_option("--size", size, "backbone input size (square, multiple of 14)");
   file->add_option("--feature-dim", dim, "D of the colour-pool backbone");
-  file->callback([] { from_file(keypoints, file_out, size, dim); });
+  file->add_option("--backbone", backbone_config,
+                   "config file with a backbone: section (e.g. kind: dinov2); default: the "
+                   "colour-pool test backbone");
+  file->callback([] { from_file(keypoints, file_out, size, dim, backbone_config); });
 
   auto* pk =
       refs->add_subcommand("pick", "Click one keypoint per image per descriptor (OpenCV window)");
@@ -188,7 +220,9 @@ void register_refs_command(CLI::App& app) {
   pk->add_option("--out", pick_out, "output .npy")->required();
   pk->add_option("--size", size, "backbone input size (square, multiple of 14)");
   pk->add_option("--feature-dim", dim, "D of the colour-pool backbone");
-  pk->callback([] { pick(images, count, pick_out, size, dim); });
+  pk->add_option("--backbone", backbone_config,
+                 "config file with a backbone: section (e.g. kind: dinov2)");
+  pk->callback([] { pick(images, count, pick_out, size, dim, backbone_config); });
 }
 
 }  // namespace gendp::tools
