@@ -290,7 +290,8 @@ std::span<const float> PolicyWeights::tensor(std::string_view name) const {
 
 void write_policy_weights(const std::string& path, const PolicyConfig& config,
                           const MinMaxNormalizer& actions,
-                          const std::map<std::string, std::vector<float>>& tensors) {
+                          const std::map<std::string, std::vector<float>>& tensors,
+                          const std::map<std::string, std::string, std::less<>>& extra_metadata) {
   config.validate();
   if (actions.dim() != static_cast<std::size_t>(config.action_dim())) {
     throw InitError("policy weights '" + path + "': normaliser has " +
@@ -323,7 +324,16 @@ void write_policy_weights(const std::string& path, const PolicyConfig& config,
       }
     }
   }
-  write_safetensors(path, out, policy_metadata(config, actions));
+  auto meta = policy_metadata(config, actions);
+  for (const auto& [key, value] : extra_metadata) {
+    if (key.rfind("gendp.policy.", 0) == 0 || key.rfind("gendp.normalizer.", 0) == 0 ||
+        key == "gendp.format") {
+      throw InitError("policy weights '" + path + "': extra metadata key '" + key +
+                      "' is reserved");
+    }
+    meta[key] = value;
+  }
+  write_safetensors(path, out, meta);
 }
 
 }  // namespace gendp

@@ -81,8 +81,11 @@ class PolicyWeights {
 
 // Writes a policy file: `tensors` maps every spec name to its values (row-major, numel
 // floats). InitError naming the tensor if one is missing, extra or the wrong size.
-void write_policy_weights(const std::string& path, const PolicyConfig& config,
-                          const MinMaxNormalizer& actions,
-                          const std::map<std::string, std::vector<float>>& tensors);
+// `extra_metadata` (keys outside "gendp.policy." and "gendp.normalizer.") travels along
+// unread by the loader, e.g. the task config that made the policy ("gendp.task_config").
+void write_policy_weights(
+    const std::string& path, const PolicyConfig& config, const MinMaxNormalizer& actions,
+    const std::map<std::string, std::vector<float>>& tensors,
+    const std::map<std::string, std::string, std::less<>>& extra_metadata = {});
 
 }  // namespace gendp

@@ -217,6 +217,11 @@ bool ObjectCatalog::contains(const std::string& id) const {
   return std::any_of(entries_.begin(), entries_.end(), [&](const Entry& e) { return e.id == id; });
 }
 
+std::uint16_t ObjectCatalog::instance_label(const std::string& id) const {
+  const Entry& e = entry(id);
+  return static_cast<std::uint16_t>(1 + (&e - entries_.data()));
+}
+
 const ObjectCatalog::Entry& ObjectCatalog::entry(const std::string& id) const {
   for (const auto& e : entries_)
     if (e.id == id) return e;

@@ -39,6 +39,11 @@ class ObjectCatalog {
   std::vector<std::string> ids(Category category, Split split) const;
   std::vector<std::string> all_ids() const;
   bool contains(const std::string& id) const;
+  // The instance label every renderer of the twin gives this instance (1 + its catalog
+  // index, stable because the catalog is fixed): the twin-parts backbone's per-instance
+  // appearance component is keyed by it, so unseen instances really look different.
+  // InitError for an unknown id.
+  std::uint16_t instance_label(const std::string& id) const;
   // Builds the instance (mesh, physics, key frames). Throws InitError for an unknown id
   // (the message lists the category's known ids).
   ObjectInstance make(const std::string& id) const;

@@ -1,5 +1,7 @@
 #include "sim_bullet/oracle_rollout.h"
 
+#include "sim_bullet/object_catalog.h"
+
 #include <cmath>
 
 #include "core/init_error.h"
@@ -114,8 +116,12 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
   const std::size_t robot_first = render.objects.size();
   for (const auto& rm : robot_meshes_) render.objects.push_back({&rm.second, {}, 0, true});
   const std::size_t objects_first = render.objects.size();
+  const ObjectCatalog catalog;
   for (std::size_t i = 0; i < objects.size(); ++i) {
-    render.objects.push_back({&object_meshes[i], {}, static_cast<std::uint16_t>(i + 1), true});
+    const std::string& id = objects[i].first->id;
+    const std::uint16_t label =
+        catalog.contains(id) ? catalog.instance_label(id) : static_cast<std::uint16_t>(900 + i);
+    render.objects.push_back({&object_meshes[i], {}, label, true});
   }
   const Lighting lighting = jitter_lighting(Lighting{}, LightingJitter{}, seed);
   std::unique_ptr<ViewRecorder> recorder;

@@ -104,10 +104,16 @@ EpisodeTensors compute_episode(const std::string& file, const Episode& ep, const
   for (int a = 0; a < ep.arms; ++a)
     arms.push_back({"arm" + std::to_string(a), model, base_pose(ep, a)});
   RobotSet robots(arms);
-  if (ep.full_joint_pos_dim != robots.num_positions()) {
+  // full_joint_pos holds one block per arm; a block may list mimic-driven joints after the
+  // model's positions (Franka records both fingers, the model drives the second by mimic),
+  // so the first positions of each block are the model's.
+  const int per_arm = robots.num_positions() / ep.arms;
+  const int block = ep.full_joint_pos_dim / ep.arms;
+  if (ep.full_joint_pos_dim % ep.arms != 0 || block < per_arm) {
     throw InitError("episode '" + file + "': observations/full_joint_pos has " +
-                    std::to_string(ep.full_joint_pos_dim) + " columns, the robot description has " +
-                    std::to_string(robots.num_positions()) + " positions");
+                    std::to_string(ep.full_joint_pos_dim) + " columns for " +
+                    std::to_string(ep.arms) + " arm(s); the robot description needs " +
+                    std::to_string(per_arm) + " positions per arm");
   }
   if (ep.height != fc.image_height || ep.width != fc.image_width) {
     throw InitError("episode '" + file + "': images are " + std::to_string(ep.height) + "x" +
@@ -130,6 +136,7 @@ EpisodeTensors compute_episode(const std::string& file, const Episode& ep, const
   out.name = fs::path(file).filename().string();
   out.fields = torch::empty({ep.frames, C, N});
   std::vector<CameraModel> cams(V);
+  std::vector<double> q(static_cast<std::size_t>(robots.num_positions()));
   std::vector<ObservationView> ov(V);
   for (std::int64_t t = 0; t < ep.frames; ++t) {
     for (int v = 0; v < V; ++v) {
@@ -155,8 +162,10 @@ EpisodeTensors compute_episode(const std::string& file, const Episode& ep, const
               ? LabelImageView{}
               : LabelImageView{&ev.instance_labels[t * pix], ep.height, ep.width};
     }
-    const std::span<const double> q(&ep.full_joint_pos[t * ep.full_joint_pos_dim],
-                                    static_cast<std::size_t>(ep.full_joint_pos_dim));
+    for (int a = 0; a < ep.arms; ++a) {
+      const double* src = &ep.full_joint_pos[t * ep.full_joint_pos_dim + a * block];
+      std::copy_n(src, per_arm, &q[static_cast<std::size_t>(a) * per_arm]);
+    }
     const StepStatus s = pipe.step(ov, q);
     if (!s.ok()) {
       if (report) ++report->failed_frames;

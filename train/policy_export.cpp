@@ -9,7 +9,8 @@
 
 namespace gendp::train {
 
-void export_policy(PolicyNet& net, const MinMaxNormalizer& actions, const std::string& path) {
+void export_policy(PolicyNet& net, const MinMaxNormalizer& actions, const std::string& path,
+                   const std::map<std::string, std::string, std::less<>>& extra_metadata) {
   torch::NoGradGuard no_grad;
   std::map<std::string, std::vector<std::int64_t>> want;
   for (auto& s : policy_tensor_specs(net->config())) want[s.name] = s.shape;
@@ -29,7 +30,8 @@ void export_policy(PolicyNet& net, const MinMaxNormalizer& actions, const std::s
     copy_to_buffer(p.value(), v);
     tensors[p.key()] = std::move(v);
   }
-  write_policy_weights(path, net->config(), actions, tensors);  // names any missing tensor
+  // Names any missing tensor.
+  write_policy_weights(path, net->config(), actions, tensors, extra_metadata);
 }
 
 }  // namespace gendp::train

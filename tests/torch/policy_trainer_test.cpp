@@ -13,6 +13,7 @@
 #include "core/executor.h"
 #include "core/init_error.h"
 #include "core/policy.h"
+#include "core/safetensors.h"
 #include "kernels/philox.h"
 #include "train/policy_export.h"
 #include "train/torch_view.h"
@@ -168,8 +169,11 @@ TEST(PolicyTrainer, ExportedEmaDrivesTheRuntimeToTheSameActions) {
   t.run(fresh_dir("gendp_train_export").string(), nullptr, nullptr);
   const std::string path = (fresh_dir("gendp_export") += ".safetensors").string();
   PolicyNet ema = t.ema_network();
-  export_policy(ema, t.action_normalizer(), path);
+  export_policy(ema, t.action_normalizer(), path, {{"gendp.task_config", "task: test\n"}});
   auto model = PolicyModel::load(path, pc);
+  EXPECT_EQ(SafetensorsFile::read(path).metadata().at("gendp.task_config"), "task: test\n");
+  EXPECT_THROW(export_policy(ema, t.action_normalizer(), path, {{"gendp.policy.horizon", "3"}}),
+               InitError);
   fs::remove(path);
 
   const EpisodeTensors ep = synthetic_episode(500, 4);

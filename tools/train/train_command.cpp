@@ -1,0 +1,158 @@
+// gendp train: demonstration episodes -> cached fields -> a trained policy weight file.
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "core/init_error.h"
+#include "core/reference_descriptors.h"
+#include "platform/training_curves.h"
+#include "support/progress_bar.h"
+#include "support/task_config.h"
+#include "train/episode_dataset.h"
+#include "train/policy_export.h"
+#include "train/policy_trainer.h"
+#include "train/train_config_yaml.h"
+
+namespace gendp::tools {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Ctrl-C: the loop notices between steps, checkpoints and exits. The handler only sets this
+// flag (async-signal-safe); it is the tool's one global.
+std::atomic<bool> g_stop{false};
+extern "C" void on_sigint(int) {
+  g_stop.store(true);
+}
+
+struct TrainOptions {
+  std::string config, data, out, cache = "cache/fields";
+  std::vector<std::string> overrides;
+  bool resume = false, skip_bad = false;
+};
+
+void run_train(const TrainOptions& o) {
+  TaskConfig task = load_task_config(o.config, o.overrides);
+  const train::TrainConfig tc = train::parse_train_config(task.root, task.source);
+  fs::create_directories(o.out);
+  const fs::path ckpt_dir = fs::path(o.out) / "checkpoints";
+  if (!o.resume && fs::exists(ckpt_dir) &&
+      !train::PolicyTrainer::latest_checkpoint(ckpt_dir.string()).empty()) {
+    throw InitError("train: '" + o.out +
+                    "' already has checkpoints; pass --resume to continue "
+                    "or choose another --out");
+  }
+  {
+    std::ofstream cfg(fs::path(o.out) / "config.yaml");
+    cfg << task.resolved_yaml;
+  }
+
+  // Episodes, split by episode.
+  const auto files = train::list_episode_files(o.data);
+  const auto val_mask =
+      train::validation_mask(static_cast<int>(files.size()), tc.val_ratio, tc.seed);
+  std::vector<std::string> train_files, val_files;
+  for (std::size_t i = 0; i < files.size(); ++i)
+    (val_mask[i] ? val_files : train_files).push_back(files[i]);
+
+  train::DatasetSpec spec;
+  spec.pipeline = task.field.pipeline;
+  spec.urdf_path = task.field.robot.urdf;
+  spec.reference_descriptors = task.refs;
+  spec.cache_dir = o.cache;
+  spec.backbone_key = task.backbone_key();
+  spec.make_backbone = [&task]() { return task.make_backbone().backbone_owner(); };
+  train::DatasetReport report;
+  ProgressBar fields_bar("fields", static_cast<std::int64_t>(files.size()));
+  auto progress = [&](int done, int) { fields_bar.update(done); };
+  auto train_eps = train::load_episode_tensors(train_files, spec, o.skip_bad, &report, progress);
+  auto val_eps = train::load_episode_tensors(val_files, spec, o.skip_bad, &report, progress);
+  fields_bar.finish();
+  std::fprintf(stderr,
+               "episodes: %d loaded (%d train, %d validation), %d skipped, %d from the cache; "
+               "field precompute %.1f s (%.2f s per computed episode); backbone: %s\n",
+               report.loaded, static_cast<int>(train_eps.size()), static_cast<int>(val_eps.size()),
+               report.skipped, report.cache_hits, report.precompute_seconds,
+               report.loaded > report.cache_hits
+                   ? report.precompute_seconds / (report.loaded - report.cache_hits)
+                   : 0.0,
+               task.backbone_label().c_str());
+  for (const auto& m : report.skipped_messages) std::fprintf(stderr, "  skipped: %s\n", m.c_str());
+  if (train_eps.empty()) throw InitError("train: no usable training episodes in '" + o.data + "'");
+
+  train::PolicyTrainer trainer(task.policy, tc, std::move(train_eps), std::move(val_eps));
+  std::int64_t start = 0;
+  if (o.resume) {
+    const std::string latest = train::PolicyTrainer::latest_checkpoint(ckpt_dir.string());
+    if (latest.empty())
+      throw InitError("train --resume: no checkpoint in '" + ckpt_dir.string() + "'");
+    trainer.load_checkpoint(latest);
+    start = trainer.step();
+    std::fprintf(stderr, "resumed from %s (step %lld)\n", latest.c_str(),
+                 static_cast<long long>(start));
+  }
+  TrainingCurves curves((fs::path(o.out) / "curves.csv").string(), o.resume, start);
+  g_stop = false;
+  auto previous = std::signal(SIGINT, on_sigint);
+  ProgressBar bar("train", tc.steps, start);
+  char extra[160];
+  trainer.run(ckpt_dir.string(), &g_stop, [&](const train::TrainProgress& p) {
+    curves.add({p.step, p.loss, p.lr, p.val_loss});
+    std::snprintf(extra, sizeof extra, "loss %.4f  lr %.2e  %.1f samples/s%s", p.loss, p.lr,
+                  p.samples_per_s, p.val_loss ? "" : "");
+    if (p.val_loss) {
+      std::fprintf(stderr, "\nstep %lld: validation loss %.4f\n", static_cast<long long>(p.step),
+                   *p.val_loss);
+    }
+    bar.update(p.step, extra);
+  });
+  std::signal(SIGINT, previous);
+  bar.finish(extra);
+  curves.plot_png((fs::path(o.out) / "curves.png").string(), fs::path(o.out).filename().string());
+  if (g_stop && trainer.step() < tc.steps) {
+    std::fprintf(stderr, "interrupted at step %lld: checkpoint written; continue with --resume\n",
+                 static_cast<long long>(trainer.step()));
+    return;
+  }
+  const std::string policy_path = (fs::path(o.out) / "policy.safetensors").string();
+  auto ema = trainer.ema_network();
+  train::export_policy(ema, trainer.action_normalizer(), policy_path, task.policy_metadata());
+  std::printf("wrote %s (EMA weights, action normaliser, task config; backbone %s)\n",
+              policy_path.c_str(), task.backbone_label().c_str());
+}
+
+}  // namespace
+
+void register_train_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "train",
+      "Train a policy: episodes (HDF5, authors' layout) -> fields (computed once, cached) -> "
+      "DDPM training with EMA -> <out>/policy.safetensors");
+  auto o = std::make_shared<TrainOptions>();
+  cmd->add_option("--config", o->config,
+                  "Task config YAML (field, robot, backbone, refs, policy, train sections), "
+                  "e.g. configs/hang_mug.yaml")
+      ->required();
+  cmd->add_option("--data", o->data, "Folder of episode_<k>.hdf5 files (gendp collect writes them)")
+      ->required();
+  cmd->add_option("--out", o->out,
+                  "Run folder: config.yaml, checkpoints/, curves.csv/.png, policy.safetensors")
+      ->required();
+  cmd->add_option("--set", o->overrides,
+                  "Override a config value, e.g. --set train.steps=500 (repeatable; the key "
+                  "must exist in the config)");
+  cmd->add_option("--cache", o->cache, "Field cache folder (entries keyed by episode + config)")
+      ->capture_default_str();
+  cmd->add_flag("--resume", o->resume, "Continue from the latest checkpoint in <out>/checkpoints");
+  cmd->add_flag("--skip-bad", o->skip_bad,
+                "Skip episodes that fail to load (corrupt, missing key or view) with a warning "
+                "and a count, instead of stopping");
+  cmd->callback([o] { run_train(*o); });
+}
+
+}  // namespace gendp::tools
