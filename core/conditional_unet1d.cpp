@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "kernels/activations.h"
+#include "kernels/conv1d_packed.h"
 #include "kernels/linear.h"
 #include "kernels/norm.h"
 #include "kernels/sinusoidal_embedding.h"
@@ -15,6 +16,9 @@ namespace k = kernels;
 
 // Convs with fewer multiply-adds than this run on the caller: waking the workers costs more.
 constexpr double kParallelMinMacs = 150'000;
+// Outputs up to this long take conv1d_packed (its register tile covers 8 outputs at a time
+// and re-reads the weights per tile; the horizon-16 U-Net needs at most 2 tiles).
+constexpr std::size_t kPackedMaxOut = 32;
 
 double conv_macs(const k::Conv1dShape& s) {
   return static_cast<double>(s.out_channels) * s.in_channels * s.kernel * k::conv1d_out_length(s);
@@ -34,6 +38,7 @@ ConditionalUnet1D::ConvBlock ConditionalUnet1D::conv_block(const PolicyWeights& 
   c.gamma = w.data(p + "block.1.weight");
   c.beta = w.data(p + "block.1.bias");
   note_conv(c.conv.shape);
+  pack(c.conv);
   return c;
 }
 
@@ -56,6 +61,7 @@ ConditionalUnet1D::ResBlock ConditionalUnet1D::res_block(const PolicyWeights& w,
         k::conv1x1_shape(static_cast<std::size_t>(cin), static_cast<std::size_t>(cout),
                          static_cast<std::size_t>(length));
     note_conv(r.residual.shape);
+    pack(r.residual);
   }
   r.cin = cin;
   r.cout = cout;
@@ -73,6 +79,15 @@ void ConditionalUnet1D::note_conv(const k::Conv1dShape& s) {
     scratch_floats_ = std::max(scratch_floats_, k::conv1d_scratch_floats(part));
   }
   max_act_ = std::max(max_act_, s.out_channels * k::conv1d_out_length(s));
+  scratch_floats_ = std::max(scratch_floats_, k::conv1d_packed_scratch_floats(s));
+}
+
+void ConditionalUnet1D::pack(Conv& c) {
+  if (k::conv1d_out_length(c.shape) > kPackedMaxOut) return;
+  c.packed = true;
+  c.packed_offset = packed_weights_.size();
+  packed_weights_.resize(packed_weights_.size() + k::conv1d_packed_weight_floats(c.shape));
+  k::conv1d_pack_weights(c.shape, c.w, packed_weights_.data() + c.packed_offset);
 }
 
 ConditionalUnet1D::ConditionalUnet1D(const PolicyConfig& config, const PolicyWeights& w,
@@ -103,6 +118,7 @@ ConditionalUnet1D::ConditionalUnet1D(const PolicyConfig& config, const PolicyWei
       c.shape = k::conv1d_downsample_shape(static_cast<std::size_t>(all[i + 1]),
                                            static_cast<std::size_t>(length));
       note_conv(c.shape);
+      pack(c);
       downsample_.push_back(c);
       length /= 2;
     }
@@ -134,6 +150,7 @@ ConditionalUnet1D::ConditionalUnet1D(const PolicyConfig& config, const PolicyWei
                                        static_cast<std::size_t>(config.action_dim()),
                                        static_cast<std::size_t>(length));
   note_conv(final_conv_.shape);
+  pack(final_conv_);
 
   for (const auto& r : down_res_) all_res_.push_back(&r);
   all_res_.push_back(&mid_[0]);
@@ -195,7 +212,27 @@ ConditionalUnet1D::Buffers ConditionalUnet1D::bind(const Arena& a, const Plan& h
 void ConditionalUnet1D::run_conv(const Conv& c, const float* x, float* y, const Buffers& b,
                                  Executor& ex) const {
   const int threads = std::min<int>(ex.threads(), static_cast<int>(b.scratch.size()));
-  if (threads <= 1 || conv_macs(c.shape) < kParallelMinMacs) {
+  const bool serial = threads <= 1 || conv_macs(c.shape) < kParallelMinMacs;
+  if (c.packed) {
+    const float* packed = packed_weights_.data() + c.packed_offset;
+    if (serial) {
+      k::conv1d_packed(c.shape, x, packed, c.b, y, b.scratch[0]);
+      return;
+    }
+    // Split over whole weight panels; each output's sum is the same whichever chunk has it.
+    const auto panels = static_cast<std::int64_t>(k::conv1d_packed_panels(c.shape));
+    auto chunk = [&](std::int64_t begin, std::int64_t end) {
+      for (std::int64_t t = begin; t < end; ++t) {
+        std::int64_t p0, p1;
+        chunk_range(panels, threads, static_cast<int>(t), &p0, &p1);
+        k::conv1d_packed(c.shape, x, packed, c.b, y, b.scratch[static_cast<std::size_t>(t)],
+                         static_cast<std::size_t>(p0), static_cast<std::size_t>(p1));
+      }
+    };
+    ex.parallel_for(threads, 1, chunk);
+    return;
+  }
+  if (serial) {
     k::conv1d(c.shape, x, c.w, c.b, y, b.scratch[0]);
     return;
   }

@@ -11,9 +11,12 @@
 //   up (levels L-1 .. 1): concat [x, skip i] on channels, ResBlock(2·dim_out -> dim_in),
 //            ResBlock, ConvTranspose1d(4, 2, 1); final Conv1dBlock + 1×1 conv.
 //   (skip 0 is kept but never read, exactly as in the authors' code.)
-// Tensors are (channels × horizon), channel-major. Convs are im2col + GEMM (kernels/conv1d.h);
-// the large ones are split over output channels on the Executor, one scratch per chunk, and
-// the FiLM linears of all blocks run in parallel; everything else runs on the caller.
+// Tensors are (channels × horizon), channel-major. Convs with short outputs (all of them at
+// horizon 16) run kernels/conv1d_packed.h on weights repacked once here at load (the
+// im2col + GEMM dot path of kernels/conv1d.h ran at a third of its speed); longer ones use
+// conv1d. The large ones are split over output-channel panels on the Executor, one scratch
+// per chunk, and the FiLM linears of all blocks run in parallel; everything else runs on the
+// caller.
 // Results do not depend on the thread count: a split changes which thread computes an
 // output, not the order of its sums.
 #include <cstddef>
@@ -66,6 +69,8 @@ class ConditionalUnet1D {
     const float* w = nullptr;
     const float* b = nullptr;
     kernels::Conv1dShape shape;
+    bool packed = false;            // conv1d_packed on packed_weights_ + packed_offset
+    std::size_t packed_offset = 0;  // an offset, not a pointer: the vector grows at init
   };
   struct ConvBlock {
     Conv conv;
@@ -91,6 +96,7 @@ class ConditionalUnet1D {
                        int length);
   ResBlock res_block(const PolicyWeights& w, const std::string& p, int cin, int cout, int length);
   void note_conv(const kernels::Conv1dShape& s);
+  void pack(Conv& c);
   void run_conv(const Conv& c, const float* x, float* y, const Buffers& b, Executor& ex) const;
   void run_conv_block(const ConvBlock& c, const float* x, float* y, const Buffers& b,
                       Executor& ex) const;
@@ -108,6 +114,7 @@ class ConditionalUnet1D {
   ConvBlock final_block_;
   Conv final_conv_;
   std::vector<const ResBlock*> all_res_;  // every block, for the FiLM pass
+  std::vector<float> packed_weights_;     // every packed conv's weights, filled at init
   std::size_t film_total_ = 0, max_act_ = 0, scratch_floats_ = 0;
   int planned_threads_ = 1;
 };
