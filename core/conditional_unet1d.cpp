@@ -5,6 +5,7 @@
 
 #include "kernels/activations.h"
 #include "kernels/conv1d_packed.h"
+#include "kernels/gemm.h"
 #include "kernels/linear.h"
 #include "kernels/norm.h"
 #include "kernels/sinusoidal_embedding.h"
@@ -157,11 +158,12 @@ ConditionalUnet1D::ConditionalUnet1D(const PolicyConfig& config, const PolicyWei
   all_res_.push_back(&mid_[1]);
   for (const auto& r : up_res_) all_res_.push_back(&r);
   for (const ResBlock* r : all_res_) {
+    // The FiLM GEMMs over the step and the global part of cond (film_gemm).
     scratch_floats_ = std::max(
         scratch_floats_,
-        k::linear_scratch_floats(
-            1, static_cast<std::size_t>(config.cond_dim()),
-            static_cast<std::size_t>(config_.unet.cond_predict_scale ? 2 * r->cout : r->cout)));
+        k::gemm_scratch_floats(
+            1, static_cast<std::size_t>(config_.unet.cond_predict_scale ? 2 * r->cout : r->cout),
+            static_cast<std::size_t>(config.cond_dim())));
   }
 }
 
@@ -175,6 +177,7 @@ ConditionalUnet1D::Plan ConditionalUnet1D::plan(ArenaPlan& p, int threads, int f
   h.step_sin = p.scratch_array<float>("unet_step_sinusoid", d, first_op, last_op);
   h.step_hidden = p.scratch_array<float>("unet_step_hidden", 4 * d, first_op, last_op);
   h.film = p.scratch_array<float>("unet_film", film_total_, first_op, last_op);
+  h.film_global = p.scratch_array<float>("unet_film_global", film_total_, first_op, last_op);
   for (int i = 0; i < 5; ++i) {
     h.work.push_back(
         p.scratch_array<float>("unet_work" + std::to_string(i), max_act_, first_op, last_op));
@@ -203,6 +206,7 @@ ConditionalUnet1D::Buffers ConditionalUnet1D::bind(const Arena& a, const Plan& h
   b.step_sin = a.view<float>(h.step_sin).data();
   b.step_hidden = a.view<float>(h.step_hidden).data();
   b.film = a.view<float>(h.film).data();
+  b.film_global = a.view<float>(h.film_global).data();
   for (auto w : h.work) b.work.push_back(a.view<float>(w).data());
   for (auto s : h.skips) b.skips.push_back(a.view<float>(s).data());
   for (auto s : h.scratch) b.scratch.push_back(a.view<float>(s));
@@ -290,18 +294,41 @@ void ConditionalUnet1D::run_res(const ResBlock& r, const float* x, float* y, flo
   for (std::size_t i = 0; i < C * L; ++i) y[i] = y[i] + res[i];
 }
 
+namespace {
+
+// film (1 × out) += Mish(cond)[first, first + count) · W[:, first, first + count)^T, W the
+// (out × cond_dim) FiLM weight read in place (the GEMM's dot path for one row).
+bool film_gemm(std::size_t out, std::size_t cond_dim, std::size_t first, std::size_t count,
+               const float* mish_cond, const float* w, float* film, std::span<float> scratch) {
+  k::GemmArgs g;
+  g.m = 1;
+  g.n = out;
+  g.k = count;
+  g.a = mish_cond + first;
+  g.lda = count;
+  g.b = w + first;
+  g.ldb = cond_dim;
+  g.trans_b = true;
+  g.c = film;
+  g.ldc = out;
+  g.beta = 1.0f;
+  return k::gemm(g, scratch);
+}
+
+}  // namespace
+
 void ConditionalUnet1D::predict(const float* x, float timestep, const float* global_cond,
                                 const Buffers& b, float* eps, Executor& ex) const {
+  prepare_global(global_cond, b, ex);
+  predict_prepared(x, timestep, b, eps, ex);
+}
+
+void ConditionalUnet1D::prepare_global(const float* global_cond, const Buffers& b,
+                                       Executor& ex) const {
   const auto d = static_cast<std::size_t>(config_.unet.step_embed_dim);
   const auto cond_dim = static_cast<std::size_t>(config_.cond_dim());
-  // Step embedding and the shared Mish(cond) every FiLM encoder starts with.
-  k::sinusoidal_embedding(&timestep, 1, d, b.step_sin);
-  k::linear(1, d, 4 * d, b.step_sin, step_w1_, step_b1_, b.step_hidden, b.scratch[0]);
-  k::mish_inplace(b.step_hidden, 4 * d);
-  k::linear(1, 4 * d, d, b.step_hidden, step_w3_, step_b3_, b.cond, b.scratch[0]);
   std::memcpy(b.cond + d, global_cond, (cond_dim - d) * sizeof(float));
-  k::mish(b.cond, b.mish_cond, cond_dim);
-
+  k::mish(b.cond + d, b.mish_cond + d, cond_dim - d);
   const int threads = std::min<int>(ex.threads(), static_cast<int>(b.scratch.size()));
   const std::int64_t blocks = static_cast<std::int64_t>(all_res_.size());
   auto film = [&](std::int64_t begin, std::int64_t end) {
@@ -312,8 +339,10 @@ void ConditionalUnet1D::predict(const float* x, float timestep, const float* glo
         const ResBlock& r = *all_res_[static_cast<std::size_t>(i)];
         const auto out =
             static_cast<std::size_t>(config_.unet.cond_predict_scale ? 2 * r.cout : r.cout);
-        k::linear(1, cond_dim, out, b.mish_cond, r.cond_w, r.cond_b, b.film + r.film_offset,
-                  b.scratch[static_cast<std::size_t>(t)]);
+        float* fg = b.film_global + r.film_offset;
+        std::memcpy(fg, r.cond_b, out * sizeof(float));
+        (void)film_gemm(out, cond_dim, d, cond_dim - d, b.mish_cond, r.cond_w, fg,
+                        b.scratch[static_cast<std::size_t>(t)]);
       }
     }
   };
@@ -321,6 +350,25 @@ void ConditionalUnet1D::predict(const float* x, float timestep, const float* glo
     ex.parallel_for(threads, 1, film);
   } else {
     film(0, 1);
+  }
+}
+
+void ConditionalUnet1D::predict_prepared(const float* x, float timestep, const Buffers& b,
+                                         float* eps, Executor& ex) const {
+  const auto d = static_cast<std::size_t>(config_.unet.step_embed_dim);
+  const auto cond_dim = static_cast<std::size_t>(config_.cond_dim());
+  // Step embedding, its Mish, and the step half of every FiLM linear (small: on the caller).
+  k::sinusoidal_embedding(&timestep, 1, d, b.step_sin);
+  k::linear(1, d, 4 * d, b.step_sin, step_w1_, step_b1_, b.step_hidden, b.scratch[0]);
+  k::mish_inplace(b.step_hidden, 4 * d);
+  k::linear(1, 4 * d, d, b.step_hidden, step_w3_, step_b3_, b.cond, b.scratch[0]);
+  k::mish(b.cond, b.mish_cond, d);
+  std::memcpy(b.film, b.film_global, film_total_ * sizeof(float));
+  for (const ResBlock* r : all_res_) {
+    const auto out =
+        static_cast<std::size_t>(config_.unet.cond_predict_scale ? 2 * r->cout : r->cout);
+    (void)film_gemm(out, cond_dim, 0, d, b.mish_cond, r->cond_w, b.film + r->film_offset,
+                    b.scratch[0]);
   }
 
   float* const* w = b.work.data();

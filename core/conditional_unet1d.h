@@ -15,8 +15,8 @@
 // horizon 16) run kernels/conv1d_packed.h on weights repacked once here at load (the
 // im2col + GEMM dot path of kernels/conv1d.h ran at a third of its speed); longer ones use
 // conv1d. The large ones are split over output-channel panels on the Executor, one scratch
-// per chunk, and the FiLM linears of all blocks run in parallel; everything else runs on the
-// caller.
+// per chunk, and the global half of the FiLM linears (prepare_global) runs in parallel over
+// blocks; everything else runs on the caller.
 // Results do not depend on the thread count: a split changes which thread computes an
 // output, not the order of its sums.
 #include <cstddef>
@@ -37,12 +37,12 @@ namespace gendp {
 class ConditionalUnet1D {
  public:
   struct Plan {
-    BufferHandle cond, mish_cond, step_sin, step_hidden, film;
+    BufferHandle cond, mish_cond, step_sin, step_hidden, film, film_global;
     std::vector<BufferHandle> work, skips, scratch;
   };
   struct Buffers {
     float *cond = nullptr, *mish_cond = nullptr, *step_sin = nullptr, *step_hidden = nullptr,
-          *film = nullptr;
+          *film = nullptr, *film_global = nullptr;
     std::vector<float*> work, skips;
     std::vector<std::span<float>> scratch;  // one per thread
   };
@@ -60,6 +60,13 @@ class ConditionalUnet1D {
   // not exceed the threads planned.
   void predict(const float* x, float timestep, const float* global_cond, const Buffers& b,
                float* eps, Executor& executor) const;
+  // predict() in two parts for a sampling run, where global_cond is the same for all K steps:
+  // each FiLM linear is affine in [Mish(step_emb), Mish(global_cond)], so its global half
+  // (80 % of the FiLM work at the cpu preset) is computed once by prepare_global() into b and
+  // predict_prepared() adds the step half. predict() == prepare_global + predict_prepared.
+  void prepare_global(const float* global_cond, const Buffers& b, Executor& executor) const;
+  void predict_prepared(const float* x, float timestep, const Buffers& b, float* eps,
+                        Executor& executor) const;
 
   // FLOPs (2 per MAC) of one predict: convs, transposed convs and linears.
   double flops() const;

@@ -170,13 +170,15 @@ StepStatus sample_impl(const PolicyModel& model, PolicyData& data, const float* 
   }
   const bool ddpm = c.diffusion.sampler == SamplerKind::kDdpm;
   const std::size_t steps = model.timesteps_.size();
+  // The global half of the U-Net's FiLM conditioning is the same for every denoising step.
+  model.unet_.prepare_global(global_cond, data.unet_buffers_, ex);
   for (std::size_t s = 0; s < steps; ++s) {
     // (horizon × action_dim) -> (action_dim × horizon) for the U-Net, and back.
     for (std::size_t h = 0; h < H; ++h) {
       for (std::size_t d = 0; d < D; ++d) data.unet_in_[d * H + h] = x[h * D + d];
     }
-    model.unet_.predict(data.unet_in_.data(), static_cast<float>(model.timesteps_[s]), global_cond,
-                        data.unet_buffers_, data.eps_cm_.data(), ex);
+    model.unet_.predict_prepared(data.unet_in_.data(), static_cast<float>(model.timesteps_[s]),
+                                 data.unet_buffers_, data.eps_cm_.data(), ex);
     for (std::size_t h = 0; h < H; ++h) {
       for (std::size_t d = 0; d < D; ++d) data.eps_[h * D + d] = data.eps_cm_[d * H + h];
     }
