@@ -19,6 +19,8 @@ constexpr std::size_t kOb = 8, kV = 3;
 constexpr std::size_t kOb = 4, kV = 2;
 #endif
 
+constexpr std::size_t kPrefetchRows = 32;
+
 bool shape_valid(const Conv1dShape& s) {
   return s.kernel != 0 && s.stride != 0;
 }
@@ -49,6 +51,12 @@ void block(std::size_t rows, const float* cols, const float* w, float* tile) {
   const std::size_t panel_stride = rows * kPanel;
   for (std::size_t p = 0; p < rows; ++p) {
     FloatBatch wv[V];
+    // Each p reads one cache line per panel; the weights come from L3/DRAM (used once per
+    // conv), and fetching 32 lines ahead measured ~1.3-2x faster than the hardware prefetch
+    // alone on the cpu preset's convs. A prefetch past the end is harmless.
+    for (std::size_t v = 0; v < V; ++v) {
+      __builtin_prefetch(w + v * panel_stride + (p + kPrefetchRows) * kPanel);
+    }
     for (std::size_t v = 0; v < V; ++v) {
       wv[v] = FloatBatch::load_unaligned(w + v * panel_stride + p * kPanel);
     }
