@@ -15,8 +15,12 @@ namespace {
 
 namespace k = kernels;
 
-// Convs with fewer multiply-adds than this run on the caller: waking the workers costs more.
-constexpr double kParallelMinMacs = 150'000;
+// Convs with fewer multiply-adds than this run on the caller: waking a worker (a futex
+// round trip, tens of µs in this VM, far more while other jobs hold the other core) costs
+// more than it saves. With conv1d_packed a 1.3 M-MAC conv (the cpu preset's largest) takes
+// ~20 µs, and splitting the cpu preset's convs measured slower on 2 threads than none
+// (p50 16-19 ms vs 13 ms, load ~2.5): only the paper preset's wide convs are split.
+constexpr double kParallelMinMacs = 2'000'000;
 // Outputs up to this long take conv1d_packed (its register tile covers 8 outputs at a time
 // and re-reads the weights per tile; the horizon-16 U-Net needs at most 2 tiles).
 constexpr std::size_t kPackedMaxOut = 32;

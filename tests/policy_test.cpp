@@ -334,7 +334,7 @@ TEST_F(PolicyRuntime, SameSeedSameActionsOtherSeedOtherActions) {
 TEST_F(PolicyRuntime, TwoThreadsGiveTheSameActionsAsOne) {
   for (SamplerKind kind : {SamplerKind::kDdim, SamplerKind::kDdpm}) {
     PolicyConfig c = small_config();
-    c.unet.down_dims = {64, 128};  // large enough for the parallel conv split
+    c.unet.down_dims = {64, 256};  // large enough for the parallel conv split (2 M MACs)
     c.diffusion.sampler = kind;
     c.threads = 2;
     load(c);
