@@ -6,16 +6,20 @@ find_package(spdlog REQUIRED)
 # The registry below is generated from the files present, so adding a command is adding a
 # file. Commands that drive the twin live in sim/, those that need libtorch in train/; they
 # are built only when that part is enabled.
+# Registration order: tools/*.cpp, then sim/, then train/ (each sorted), so a sim/ or
+# train/ command may add itself under a top-level one (e.g. `gendp refs twin`).
 file(GLOB GENDP_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)
+list(SORT GENDP_COMMAND_SOURCES)
 if(GENDP_WITH_BULLET)
   file(GLOB GENDP_SIM_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*_command.cpp)
+  list(SORT GENDP_SIM_COMMANDS)
   list(APPEND GENDP_COMMAND_SOURCES ${GENDP_SIM_COMMANDS})
 endif()
 if(GENDP_WITH_TORCH)
   file(GLOB GENDP_TRAIN_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/train/*_command.cpp)
+  list(SORT GENDP_TRAIN_COMMANDS)
   list(APPEND GENDP_COMMAND_SOURCES ${GENDP_TRAIN_COMMANDS})
 endif()
-list(SORT GENDP_COMMAND_SOURCES)
 
 set(GENDP_REGISTRY_DECLS "")
 set(GENDP_REGISTRY_CALLS "")

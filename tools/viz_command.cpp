@@ -2,8 +2,10 @@
 //   gendp viz demo-scene --out DIR     a synthetic table + box scene file to try the others on
 //   gendp viz views --scene FILE --out DIR
 //   gendp viz field --scene FILE --out DIR [--eye x,y,z] [--radius 2]
-// The field uses the colour-pool test backbone (core/color_backbone.h), named in every
-// picture's file name; DINOv2 arrives with its own issue.
+//   gendp viz field-episode --config configs/hang_mug.yaml --episode F --frame K --out DIR
+//   gendp viz episode --file F --view V --out X.mp4        (tools/sim/viz_episode_command.cpp)
+// `field` uses the colour-pool test backbone (core/color_backbone.h) on scene files;
+// `field-episode` the task config's backbone (tools/viz_field_episode_command.cpp).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -15,6 +17,7 @@
 #include "core/npy.h"
 #include "core/semantic_field.h"
 #include "platform/field_pictures.h"
+#include "support/field_picture_set.h"
 #include "support/field_scene_file.h"
 
 namespace gendp::tools {
@@ -70,37 +73,11 @@ void run_field(const std::string& scene_path, const std::string& out, std::vecto
     throw std::runtime_error(std::string("semantic field: ") + step_code_name(st.code) + " (" +
                              st.detail + ")");
   }
+  std::vector<PictureView> pics;
+  for (const SceneView& v : s.views)
+    pics.push_back({v.name, v.camera, {v.rgb.data(), v.height, v.width}});
+  write_field_pictures(out, field.output(), c, pics, eye, radius);
   const std::int64_t n = c.num_points;
-  const auto o = field.output();
-  const std::int64_t shape[2] = {c.output_channels(), n};
-  write_npy_f32(join(out, "field.npy"), shape, o);
-  const kernels::PointsView pts{o.data(), o.data() + n, o.data() + 2 * n, n};
-  // The cameras: every recorded view, plus a virtual one.
-  const double target[3] = {(c.workspace.min[0] + c.workspace.max[0]) / 2.0,
-                            (c.workspace.min[1] + c.workspace.max[1]) / 2.0, 0.05};
-  std::vector<std::pair<std::string, CameraModel>> cams;
-  for (const SceneView& v : s.views) cams.emplace_back(v.name, v.camera);
-  cams.emplace_back("virtual", look_at_camera(eye.data(), target, 640, 480, 55.0));
-  const auto xyz_colours = height_colours(pts.z, n, c.workspace.min[2], 0.25f);
-  std::vector<cv::Mat> summary;
-  for (std::size_t k = 0; k < cams.size(); ++k) {
-    const auto& [name, cam] = cams[k];
-    cv::Mat background;
-    if (k < s.views.size()) {
-      background =
-          color_picture({s.views[k].rgb.data(), s.views[k].height, s.views[k].width}) * 0.3;
-    }
-    const cv::Mat xyz = splat_points(cam, pts, xyz_colours, radius, background);
-    write_png(join(out, "field_" + name + "_xyz.png"), xyz);
-    if (name == "virtual") summary.push_back(xyz);
-    for (int ch = 0; ch < c.num_semantic; ++ch) {
-      const cv::Mat heat =
-          splat_points(cam, pts, heatmap_colours(o.data() + (3 + ch) * n, n), radius, background);
-      write_png(join(out, "field_" + name + "_channel" + std::to_string(ch) + ".png"), heat);
-      if (name == "virtual") summary.push_back(heat);
-    }
-  }
-  write_png(join(out, "field.png"), tile_pictures(summary, static_cast<int>(summary.size())));
   const SemanticFieldStats& stt = field.stats();
   std::printf(
       "semantic field (backbone '%s'): %lld back-projected, %lld voxels, %lld after robot, "

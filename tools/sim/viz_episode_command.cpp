@@ -1,8 +1,7 @@
-// gendp viz-episode --file episode_3.hdf5 --view left_top_view --out ep3.mp4 [--depth] [--fps 10]
+// gendp viz episode --file episode_3.hdf5 --view left_top_view --out ep3.mp4 [--depth] [--fps 10]
 // One episode's frames from one view as a video (colour, or colour | depth side by side).
 // Falls back to numbered PNG frames in <out without extension>_frames/ when OpenCV has no
-// MP4 encoder. (A top-level command: `viz` belongs to tools/viz_command.cpp; it can adopt
-// this as `viz episode` by calling add_viz_episode_options on its own subcommand.)
+// MP4 encoder. Registered under `viz` (tools/viz_command.cpp registers before sim/).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -72,8 +71,8 @@ void add_viz_episode_options(CLI::App* cmd) {
 }
 
 void register_viz_episode_command(CLI::App& app) {
-  add_viz_episode_options(
-      app.add_subcommand("viz-episode", "One episode's frames from one view as an MP4"));
+  add_viz_episode_options(app.get_subcommand("viz")->add_subcommand(
+      "episode", "One episode's frames from one view as an MP4"));
 }
 
 }  // namespace gendp::tools
