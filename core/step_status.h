@@ -5,10 +5,10 @@ namespace gendp {
 
 enum class StepCode {
   kOk = 0,
-  kNonFiniteInput,   // NaN/inf in an observation (joint state, field, pose)
-  kMissingView,      // a configured view has no image this step
-  kBadInput,         // sizes or values outside what the config promised
-  kNoValidPoints,    // nothing survived the crop/filters
+  kNonFiniteInput,  // NaN/inf in an observation (joint state, field, pose)
+  kMissingView,     // a configured view has no image this step
+  kBadInput,        // sizes or values outside what the config promised
+  kNoValidPoints,   // nothing survived the crop/filters
 };
 
 struct StepStatus {
@@ -21,11 +21,16 @@ struct StepStatus {
 
 inline const char* step_code_name(StepCode c) {
   switch (c) {
-    case StepCode::kOk: return "ok";
-    case StepCode::kNonFiniteInput: return "non-finite input";
-    case StepCode::kMissingView: return "missing view";
-    case StepCode::kBadInput: return "bad input";
-    case StepCode::kNoValidPoints: return "no valid points";
+    case StepCode::kOk:
+      return "ok";
+    case StepCode::kNonFiniteInput:
+      return "non-finite input";
+    case StepCode::kMissingView:
+      return "missing view";
+    case StepCode::kBadInput:
+      return "bad input";
+    case StepCode::kNoValidPoints:
+      return "no valid points";
   }
   return "unknown";
 }

@@ -8,7 +8,9 @@ namespace {
 
 // root[key] of an absent key is a "zombie" node that throws on most calls; map it to an
 // empty node so an absent section simply keeps every default.
-YAML::Node defined_or_empty(const YAML::Node& n) { return n.IsDefined() ? n : YAML::Node(); }
+YAML::Node defined_or_empty(const YAML::Node& n) {
+  return n.IsDefined() ? n : YAML::Node();
+}
 
 }  // namespace
 

@@ -2,7 +2,8 @@
 // Learning-rate multiplier: linear warm-up, then half a cosine down to 0 (the schedule
 // Diffusion Policy uses through diffusers' get_cosine_schedule_with_warmup, num_cycles 0.5).
 //   step <  warmup: step / max(1, warmup)
-//   step >= warmup: max(0, 0.5 (1 + cos(pi * p))),  p = min(1, (step - warmup) / max(1, total - warmup))
+//   step >= warmup: max(0, 0.5 (1 + cos(pi * p))),  p = min(1, (step - warmup) / max(1, total -
+//   warmup))
 // `step` counts optimiser steps already taken (the multiplier for the next one).
 #include <cstdint>
 
