@@ -1,9 +1,6 @@
 # gendp — the two commands are `make setup` and `make test`.
 SHELL := /bin/bash
 BUILD ?= build
-# ccache keys relative to the checkout, so a fresh clone elsewhere (CI) reuses the cache.
-export CCACHE_BASEDIR := $(CURDIR)
-export CCACHE_NOHASHDIR := 1
 ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
