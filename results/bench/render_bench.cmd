@@ -1,1 +1,1 @@
-build-render/bench/render_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_out=results/bench/render_bench.json --benchmark_out_format=json
+build/bench/render_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_out=results/bench/render_bench.json --benchmark_out_format=json

@@ -12,15 +12,28 @@ import sys
 
 UNIT_TO_MS = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
 
-# (benchmark, limit in ms) -- issue 2's acceptance targets, single thread.
+# (benchmark, limit in ms) -- the issues' acceptance targets (median wall time unless the
+# name ends in /p50 or /p99: those aggregates of single-step repetitions).
 TIME_TARGETS = [
     ("Backproject4x240x320/simd", 0.5),
     ("Fps50000to1000/fast", 5.0),
     ("BallQuery512x32of4000/simd", 0.5),
+    ("BM_SemanticField/N:1000/G:100/S:1/D:384", 10.0),
+    ("BM_SemanticField/N:1000/G:100/S:1/D:1024", 10.0),
+    ("BM_SemanticField/N:4000/G:400/S:3/D:384", 25.0),
+    ("BM_SemanticField/N:4000/G:400/S:3/D:1024", 25.0),
+    ("BM_PolicyStep/cpu/ddim16/threads:2/iterations:1/repeats:100/real_time/p50", 15.0),
 ]
 # (benchmark, counter, minimum)
 COUNTER_TARGETS = [
     ("Gemm256/opt", "peak_fraction", 0.5),
+    ("BM_Dinov2/vits14/threads:1/real_time", "gemm_fraction", 0.6),
+    ("BM_Dinov2/vits14/threads:2/real_time", "gemm_fraction", 0.6),
+]
+# (numerator, denominator, maximum ratio)
+RATIO_TARGETS = [
+    ("BM_PolicyStep/cpu/ddim16/threads:2/iterations:1/repeats:100/real_time/p99",
+     "BM_PolicyStep/cpu/ddim16/threads:2/iterations:1/repeats:100/real_time/p50", 1.2),
 ]
 
 
@@ -35,10 +48,12 @@ def load(folder):
         if os.path.exists(cmd_file):
             commands[name] = open(cmd_file).read().strip()
         for b in data.get("benchmarks", []):
-            if b.get("aggregate_name", "median") != "median":
-                continue
+            agg = b.get("aggregate_name", "median")
             key = b.get("run_name", b["name"])
-            runs[key] = b
+            if agg == "median":
+                runs[key] = b
+            elif agg in ("p50", "p99"):
+                runs[key + "/" + agg] = b
     return runs, contexts, commands
 
 
@@ -68,7 +83,7 @@ def main(folder):
     for name, ctx in contexts.items():
         out.append(f"- `{name}`: {ctx.get('date', '?')}, {ctx.get('num_cpus', '?')} CPUs at "
                    f"{ctx.get('mhz_per_cpu', '?')} MHz, command: `{commands.get(name, '?')}`")
-    out += ["", "## Targets (issue 2)", "", "| benchmark | measured | target | result |",
+    out += ["", "## Targets", "", "| benchmark | measured | target | result |",
             "|---|---|---|---|"]
     for bench, limit in TIME_TARGETS:
         if bench in runs:
@@ -83,6 +98,12 @@ def main(folder):
             out.append(f"| {bench} {counter} | {v:.3f} | >= {minimum} | {'PASS' if v >= minimum else 'MISS'} |")
         else:
             out.append(f"| {bench} {counter} | not run | >= {minimum} | MISS |")
+    for num, den, maximum in RATIO_TARGETS:
+        if num in runs and den in runs:
+            r = ms(runs[num]) / ms(runs[den])
+            out.append(f"| {num} / p50 | {r:.3f} | <= {maximum} | {'PASS' if r <= maximum else 'MISS'} |")
+        else:
+            out.append(f"| {num} / p50 | not run | <= {maximum} | MISS |")
     out += ["", "## Every benchmark", "", "| benchmark | median (wall) | speed-up over ref | counters |",
             "|---|---|---|---|"]
     skip = {"name", "run_name", "run_type", "repetitions", "repetition_index", "threads",

@@ -1,0 +1,1 @@
+build/bench/policy_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_out=results/bench/policy_bench.json --benchmark_out_format=json
