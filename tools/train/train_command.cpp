@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <malloc.h>
+
 #include "core/init_error.h"
 #include "core/reference_descriptors.h"
 #include "platform/training_curves.h"
@@ -36,7 +38,18 @@ struct TrainOptions {
   bool resume = false, skip_bad = false;
 };
 
+// libtorch allocates and frees tens of MB of activations every step. With glibc's defaults
+// those blocks are mmap'd and unmapped each time, so every step page-faults its activations
+// in afresh: measured 24 -> 119 samples/s (Hang Mug, batch 64, 2 threads) by keeping freed
+// memory in the heap instead. Process-wide, so it is set here, at the edge, not in train/.
+void keep_freed_memory_for_reuse() {
+  mallopt(M_MMAP_MAX, 0);  // every block from the heap (M_MMAP_THRESHOLD caps at 32 MB)
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 256 << 20);
+}
+
 void run_train(const TrainOptions& o) {
+  keep_freed_memory_for_reuse();
   TaskConfig task = load_task_config(o.config, o.overrides);
   const train::TrainConfig tc = train::parse_train_config(task.root, task.source);
   fs::create_directories(o.out);
