@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -13,6 +14,7 @@
 #include "core/rotation_repr.h"
 #include "tests/support/field_frame.h"
 #include "tests/support/robot_test_assets.h"
+#include "train/policy_trainer.h"
 
 namespace gendp::train {
 namespace {
@@ -158,6 +160,65 @@ TEST(EpisodeDataset, BadEpisodesAreNamedOrSkipped) {
   ASSERT_EQ(r.skipped_messages.size(), 2u);
   EXPECT_NE(r.skipped_messages[1].find("view3"), std::string::npos) << r.skipped_messages[1];
   EXPECT_THROW(list_episode_files((d.root / "nope").string()), InitError);
+}
+
+// Issue 6's tiny dataset: a few short episodes written to disk, read back through the
+// same loader `gendp train` uses (fields computed by the core builder, Euler actions -> 10-D),
+// trained for a few hundred steps: the loss halves and the held-out episode's validation
+// loss is reported.
+TEST(EpisodeDataset, TinyEpisodeFilesTrainAndLossHalves) {
+  Dirs d;
+  for (int k = 0; k < 5; ++k) {
+    write_episode(episode_path(d.data.string(), k), scene_episode(10, -1.0 + 0.5 * k));
+  }
+  const auto files = list_episode_files(d.data.string());
+  const std::vector<std::string> train_files(files.begin(), files.begin() + 4);
+  const std::vector<std::string> val_files(files.begin() + 4, files.end());
+  DatasetReport r;
+  auto train_eps = load_episode_tensors(train_files, spec_for(d.cache), false, &r);
+  auto val_eps = load_episode_tensors(val_files, spec_for(d.cache), false, &r);
+  ASSERT_EQ(train_eps.size(), 4u);
+  ASSERT_EQ(val_eps.size(), 1u);
+
+  PolicyConfig c;
+  c.encoder.num_points = 400;
+  c.encoder.in_channels = 5;  // xyz + 2 semantic channels
+  c.encoder.sa1 = {32, 0.1f, 8, {16, 16}};
+  c.encoder.sa2 = {8, 0.2f, 8, {16, 32}};
+  c.encoder.sa3_mlp = {32, 32};
+  c.encoder.head_hidden = 32;
+  c.encoder.out_dim = 16;
+  c.unet.down_dims = {32, 64};
+  c.unet.n_groups = 4;
+  c.unet.step_embed_dim = 32;
+  TrainConfig t;
+  t.steps = 300;
+  t.batch_size = 16;
+  t.lr = 3e-3;
+  t.warmup_steps = 20;
+  t.checkpoint_every = 300;
+  t.val_every = 100;
+  t.val_batches = 2;
+  t.threads = 1;
+  t.seed = 3;
+  PolicyTrainer trainer(c, t, std::move(train_eps), std::move(val_eps));
+  auto mean_loss = [&] {
+    double s = 0;
+    for (int k = 1000; k < 1008; ++k) s += trainer.batch_loss(k);
+    return s / 8;
+  };
+  const double before = mean_loss();
+  std::vector<TrainProgress> log;
+  trainer.run((d.root / "ckpt").string(), nullptr,
+              [&](const TrainProgress& p) { log.push_back(p); });
+  const double after = mean_loss();
+  std::printf("episode files: loss on 8 fixed batches %.4f -> %.4f after 300 steps\n", before,
+              after);
+  EXPECT_LT(after, 0.5 * before);
+  ASSERT_FALSE(log.empty());
+  ASSERT_TRUE(log.back().val_loss.has_value());
+  EXPECT_TRUE(std::isfinite(*log.back().val_loss));
+  std::printf("held-out episode validation loss: %.4f\n", *log.back().val_loss);
 }
 
 }  // namespace
