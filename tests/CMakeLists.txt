@@ -45,6 +45,16 @@ if(GENDP_BENCH)
     endif()
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
   endforeach()
+  # tests/bench/train/: training throughput with the commands' own task-config setup.
+  if(GENDP_WITH_TORCH AND GENDP_WITH_BULLET)
+    file(GLOB TRAIN_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/train/*_bench.cpp)
+    foreach(src ${TRAIN_BENCH_SOURCES})
+      get_filename_component(name ${src} NAME_WE)
+      add_executable(${name} ${src})
+      target_link_libraries(${name} PRIVATE gendp_train gendp_tool_support benchmark::benchmark)
+      set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+    endforeach()
+  endif()
 endif()
 
 # Callgrind timing programs (make timing-check): tests/timing/*_timing.cpp, one binary each.

@@ -1,5 +1,7 @@
 find_package(CLI11 CONFIG REQUIRED)
 find_package(spdlog REQUIRED)
+# The Cyclone DDS edge (platform/dds: its own CMakeLists, since its IDL is compiled by idlc).
+add_subdirectory(${PROJECT_SOURCE_DIR}/platform/dds ${CMAKE_BINARY_DIR}/platform/dds)
 
 # Each subcommand lives in its own <name>_command.cpp and defines
 #   void register_<name>_command(CLI::App& app);
@@ -20,6 +22,13 @@ if(GENDP_WITH_TORCH)
   list(SORT GENDP_TRAIN_COMMANDS)
   list(APPEND GENDP_COMMAND_SOURCES ${GENDP_TRAIN_COMMANDS})
 endif()
+# DDS nodes (tools/dds/): deploy and record always, twin-node with the twin.
+file(GLOB GENDP_DDS_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/*_command.cpp)
+if(NOT GENDP_WITH_BULLET)
+  list(FILTER GENDP_DDS_COMMANDS EXCLUDE REGEX "twin_node_command[.]cpp$")
+endif()
+list(SORT GENDP_DDS_COMMANDS)
+list(APPEND GENDP_COMMAND_SOURCES ${GENDP_DDS_COMMANDS})
 
 set(GENDP_REGISTRY_DECLS "")
 set(GENDP_REGISTRY_CALLS "")
@@ -39,16 +48,25 @@ ${GENDP_REGISTRY_CALLS}}
 }  // namespace gendp::tools
 ")
 
+# What the commands share (task configs, backbone factory, pictures, progress bar), as a
+# library so benchmarks measure the exact setup the commands run.
 file(GLOB GENDP_TOOL_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
-add_executable(gendp main.cpp ${GENDP_COMMAND_SOURCES} ${GENDP_TOOL_SUPPORT} ${GENDP_REGISTRY_FILE})
-target_include_directories(gendp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gendp PRIVATE gendp_platform spdlog::spdlog CLI11::CLI11)
+add_library(gendp_tool_support STATIC ${GENDP_TOOL_SUPPORT})
+target_include_directories(gendp_tool_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(gendp_tool_support PUBLIC gendp_platform spdlog::spdlog)
 if(GENDP_WITH_BULLET)
-  target_link_libraries(gendp PRIVATE gendp_sim_bullet)
-  target_compile_definitions(gendp PRIVATE GENDP_HAVE_BULLET=1)
+  target_link_libraries(gendp_tool_support PUBLIC gendp_sim_bullet)
+  target_compile_definitions(gendp_tool_support PUBLIC GENDP_HAVE_BULLET=1)
 endif()
+
+add_executable(gendp main.cpp ${GENDP_COMMAND_SOURCES} ${GENDP_REGISTRY_FILE})
+target_link_libraries(gendp PRIVATE gendp_tool_support CLI11::CLI11)
 if(GENDP_WITH_TORCH)
   target_link_libraries(gendp PRIVATE gendp_train)
+endif()
+target_link_libraries(gendp PRIVATE gendp_dds)
+if(GENDP_WITH_BULLET)
+  target_link_libraries(gendp PRIVATE gendp_dds_twin)
 endif()
 target_compile_definitions(gendp PRIVATE GENDP_VERSION="${PROJECT_VERSION}")
 set_target_properties(gendp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

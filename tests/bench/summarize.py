@@ -104,6 +104,25 @@ def main(folder):
             out.append(f"| {num} / p50 | {r:.3f} | <= {maximum} | {'PASS' if r <= maximum else 'MISS'} |")
         else:
             out.append(f"| {num} / p50 | not run | <= {maximum} | MISS |")
+    # Issue 6: a full Hang Mug run = field precompute of 200 episodes + the config's
+    # optimiser steps at the best thread count's samples/s (both measured by train_bench).
+    pre = runs.get("BM_FieldPrecompute/iterations:3/manual_time")
+    steps = {t: runs.get(f"BM_TrainStep/threads:{t}/iterations:1/manual_time") for t in (1, 2)}
+    if pre and all(steps.values()):
+        best_t = max(steps, key=lambda t: steps[t]["samples_per_s"])
+        best = steps[best_t]
+        pre_min = best["episodes_full_run"] * pre["seconds_per_episode"] / 60
+        train_min = best["config_steps"] * best["batch_size"] / best["samples_per_s"] / 60
+        total = pre_min + train_min
+        out.append(f"| training samples/s, 1 vs 2 threads (batch {best['batch_size']:.0f}) | "
+                   f"{steps[1]['samples_per_s']:.1f} vs {steps[2]['samples_per_s']:.1f} | | |")
+        out.append(f"| field precompute per Hang Mug episode ({pre['frames_per_episode']:.0f} "
+                   f"frames) | {pre['seconds_per_episode']:.2f} s | | |")
+        out.append(f"| projected full Hang Mug run: 200 episodes' fields {pre_min:.1f} min + "
+                   f"{best['config_steps']:.0f} steps on {best_t} threads {train_min:.1f} min | "
+                   f"{total:.1f} min | <= 60 min | {'PASS' if total <= 60 else 'MISS'} |")
+    else:
+        out.append("| projected full Hang Mug run (train_bench) | not run | <= 60 min | MISS |")
     out += ["", "## Every benchmark", "", "| benchmark | median (wall) | speed-up over ref | counters |",
             "|---|---|---|---|"]
     skip = {"name", "run_name", "run_type", "repetitions", "repetition_index", "threads",

@@ -7,10 +7,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include <malloc.h>
-
 #include "core/init_error.h"
 #include "core/reference_descriptors.h"
+#include "platform/heap_reuse.h"
 #include "platform/training_curves.h"
 #include "support/progress_bar.h"
 #include "support/task_config.h"
@@ -38,18 +37,8 @@ struct TrainOptions {
   bool resume = false, skip_bad = false;
 };
 
-// libtorch allocates and frees tens of MB of activations every step. With glibc's defaults
-// those blocks are mmap'd and unmapped each time, so every step page-faults its activations
-// in afresh: measured 24 -> 119 samples/s (Hang Mug, batch 64, 2 threads) by keeping freed
-// memory in the heap instead. Process-wide, so it is set here, at the edge, not in train/.
-void keep_freed_memory_for_reuse() {
-  mallopt(M_MMAP_MAX, 0);  // every block from the heap (M_MMAP_THRESHOLD caps at 32 MB)
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  mallopt(M_TOP_PAD, 256 << 20);
-}
-
 void run_train(const TrainOptions& o) {
-  keep_freed_memory_for_reuse();
+  keep_freed_memory_in_heap();  // ~5x samples/s (platform/heap_reuse.h)
   TaskConfig task = load_task_config(o.config, o.overrides);
   const train::TrainConfig tc = train::parse_train_config(task.root, task.source);
   fs::create_directories(o.out);
