@@ -19,19 +19,6 @@ namespace gendp::sim {
 
 namespace {
 
-RigidTransform to_rigid(const BodyPose& p) {
-  return RigidTransform::from_quaternion(p.orientation_xyzw, p.position);
-}
-
-RigidTransform to_rigid(const Eigen::Isometry3d& t) {
-  RigidTransform r;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) r.r[3 * i + j] = t.linear()(i, j);
-    r.t[i] = t.translation()[i];
-  }
-  return r;
-}
-
 // Oracle of either task behind one interface.
 struct AnyOracle {
   std::unique_ptr<HangMugOracle> hang;
@@ -50,39 +37,11 @@ void push_pose7(std::vector<double>& out, const Eigen::Isometry3d& t, double gri
 
 OracleRollout::OracleRollout(const std::string& task_name, const TaskConfig& config,
                              const RolloutOptions& options)
-    : name_(task_name), options_(options), task_(make_task(task_name, config)) {
-  options_.cameras.validate();
-  // Robot visual meshes (URDF <visual> meshes through core/mesh_file), grey, part "robot".
-  const RobotModel model = RobotModel::from_urdf_file(
-      config.robot_urdf.empty() ? default_robot_urdf() : config.robot_urdf);
-  Material grey;
-  grey.base = {210, 210, 215};
-  for (int l = 0; l < model.num_links(); ++l) {
-    for (const LinkVisual& v : model.link_visuals(l)) {
-      if (v.kind != LinkVisual::Kind::kMesh) continue;
-      const gendp::TriangleMesh m = load_mesh_file(v.mesh_path, v.scale);
-      TriangleMesh mesh;
-      mesh.materials = {grey};
-      for (const auto& p : m.vertices) mesh.positions.push_back(p);
-      for (const auto& t : m.triangles) {
-        mesh.triangles.push_back({static_cast<std::uint32_t>(t[0]),
-                                  static_cast<std::uint32_t>(t[1]),
-                                  static_cast<std::uint32_t>(t[2])});
-        mesh.part.push_back(kPartRobot);
-        mesh.material.push_back(0);
-      }
-      TriangleMesh placed;
-      placed.materials = {grey};
-      placed.append(mesh, to_rigid(v.origin));
-      robot_links_.push_back(model.link_name(l));
-      robot_meshes_.push_back({static_cast<int>(robot_links_.size()) - 1, std::move(placed)});
-    }
-  }
-  Material wood;
-  wood.base = {170, 150, 120};
-  const auto& h = WorldConfig{}.table_half_extents;
-  table_ = make_box({h[0], h[1], h[2]}, kPartTable, wood);
-}
+    : name_(task_name),
+      options_(options),
+      task_(make_task(task_name, config)),
+      cameras_(config.robot_urdf.empty() ? default_robot_urdf() : config.robot_urdf,
+               options.cameras, options.raster) {}
 
 OracleRollout::~OracleRollout() = default;
 
@@ -102,33 +61,10 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
                                                          result.grasp_mode);
   }
 
-  // Render scene: table, robot links, objects (colour-jittered copies).
-  std::vector<TriangleMesh> object_meshes;
-  const auto objects = task.objects();
-  for (std::size_t i = 0; i < objects.size(); ++i) {
-    object_meshes.push_back(objects[i].first->mesh);
-    jitter_colours(object_meshes.back(), 0.1f, seed * 16 + i);
-  }
-  Scene render;
-  RigidTransform table_pose;
-  table_pose.t = {0.0, 0.0, -WorldConfig{}.table_half_extents[2]};
-  render.objects.push_back({&table_, table_pose, 0, true});
-  const std::size_t robot_first = render.objects.size();
-  for (const auto& rm : robot_meshes_) render.objects.push_back({&rm.second, {}, 0, true});
-  const std::size_t objects_first = render.objects.size();
-  const ObjectCatalog catalog;
-  for (std::size_t i = 0; i < objects.size(); ++i) {
-    const std::string& id = objects[i].first->id;
-    const std::uint16_t label =
-        catalog.contains(id) ? catalog.instance_label(id) : static_cast<std::uint16_t>(900 + i);
-    render.objects.push_back({&object_meshes[i], {}, label, true});
-  }
-  const Lighting lighting = jitter_lighting(Lighting{}, LightingJitter{}, seed);
-  std::unique_ptr<ViewRecorder> recorder;
   Episode& e = result.episode;
   if (options_.record_images) {
-    recorder = std::make_unique<ViewRecorder>(make_camera_rig(options_.cameras), options_.raster);
-    recorder->begin(e);
+    cameras_.begin_episode(task, seed);
+    cameras_.begin_recording(e);
   }
   e.arms = 1;
   e.sim = true;
@@ -144,16 +80,7 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
   while (!task.done() && !oracle.finished()) {
     RobotBody& robot = task.robot();
     // Observation.
-    if (recorder) {
-      for (std::size_t k = 0; k < robot_meshes_.size(); ++k) {
-        render.objects[robot_first + k].pose =
-            to_rigid(robot.link_pose(robot_links_[robot_meshes_[k].first]));
-      }
-      for (std::size_t i = 0; i < objects.size(); ++i) {
-        render.objects[objects_first + i].pose = to_rigid(task.scene().pose(objects[i].second));
-      }
-      recorder->record(render, lighting, e);
-    }
+    if (options_.record_images) cameras_.record(task, e);
     const auto q = robot.arm_positions();
     const auto qd = robot.arm_velocities();
     const auto fq = robot.finger_positions();
@@ -191,7 +118,7 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
   }
   result.steps = task.steps_taken();
   result.success = task.success();
-  if (recorder && recorder->frames() != e.frames) {
+  if (options_.record_images && cameras_.recorded_frames() != e.frames) {
     throw InitError("sim::OracleRollout: recorded frames differ from steps");
   }
   return result;

@@ -30,6 +30,7 @@
 #include "sim_bullet/camera_rig.h"
 #include "sim_bullet/rasterizer.h"
 #include "sim_bullet/task.h"
+#include "sim_bullet/twin_cameras.h"
 
 namespace gendp::sim {
 
@@ -60,9 +61,7 @@ class OracleRollout {
   std::string name_;
   RolloutOptions options_;
   std::unique_ptr<Task> task_;
-  std::vector<std::pair<int, TriangleMesh>> robot_meshes_;  // (link index in names_, mesh)
-  std::vector<std::string> robot_links_;
-  TriangleMesh table_;
+  TwinCameras cameras_;
 };
 
 }  // namespace gendp::sim

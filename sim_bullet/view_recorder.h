@@ -33,6 +33,12 @@ class ViewRecorder {
   // Renders without recording (e.g. observation only), updating latest().
   void render(const Scene& scene, const Lighting& lighting);
   std::int64_t frames() const { return frames_; }
+  // Starts the depth-noise streams (and the frame count) again from 0: a new episode renders
+  // the same noise whatever came before.
+  void restart() {
+    rendered_ = 0;
+    frames_ = 0;
+  }
   const RenderedView& latest(std::size_t view) const { return latest_.at(view); }
 
  private:
