@@ -27,6 +27,15 @@ if(GENDP_WITH_BULLET)
   endif()
 endif()
 
+# Cyclone DDS (platform/dds): validation, the bridge, loopback nodes; every test that opens
+# DDS uses its own domain id.
+file(GLOB DDS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/*_test.cpp)
+if(DDS_TEST_SOURCES)
+  add_executable(dds_tests ${DDS_TEST_SOURCES})
+  target_link_libraries(dds_tests PRIVATE gendp_dds GTest::gtest_main)
+  gtest_discover_tests(dds_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS dds)
+endif()
+
 if(GENDP_BENCH)
   find_package(benchmark REQUIRED)
   # Runtime benches link platform (for the thread pool); tests/bench/sim/ ones the twin.
