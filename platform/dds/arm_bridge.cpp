@@ -43,10 +43,9 @@ TickAction ArmBridge::tick(double exec_time, double wall_now) {
 }
 
 ArmBridgeNode::ArmBridgeNode(const DdsParticipant& participant, ArmInterface& arm,
-                             const ArmBridgeConfig& config)
+                             const ArmBridgeConfig& config, const StreamQos& qos)
     : bridge_(arm, config),
-      reader_(std::make_unique<DdsReader<ActionChunkMsg>>(participant, kActionChunkTopic,
-                                                          action_qos())) {}
+      reader_(std::make_unique<DdsReader<ActionChunkMsg>>(participant, kActionChunkTopic, qos)) {}
 
 ArmBridgeNode::~ArmBridgeNode() = default;
 

@@ -18,6 +18,7 @@
 
 #include "platform/dds/arm_interface.h"
 #include "platform/dds/arm_watchdog.h"
+#include "platform/dds/dds_topic.h"
 #include "platform/dds/dds_types.h"
 #include "platform/dds/message_validation.h"
 
@@ -66,8 +67,8 @@ class DdsReader;
 
 class ArmBridgeNode {
  public:
-  ArmBridgeNode(const DdsParticipant& participant, ArmInterface& arm,
-                const ArmBridgeConfig& config);
+  ArmBridgeNode(const DdsParticipant& participant, ArmInterface& arm, const ArmBridgeConfig& config,
+                const StreamQos& qos = action_qos());
   ~ArmBridgeNode();
   // Takes every received chunk into the bridge; returns how many messages were taken.
   int poll(double wall_now);
