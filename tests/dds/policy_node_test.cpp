@@ -1,0 +1,176 @@
+// The policy side over DDS with 20 % of the image samples dropped: a synthetic 4-view scene
+// (tests/support/field_scene.h) is published instant by instant; the node takes only complete
+// instants (the rest are skipped and counted), runs the field and a small random-weight
+// policy, and keeps publishing chunks.
+#include "platform/dds/policy_node.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "core/robot_model.h"
+#include "platform/dds/camera_messages.h"
+#include "tests/dds/dds_test_support.h"
+#include "tests/support/field_frame.h"
+#include "tests/support/policy_test_data.h"
+#include "tests/support/robot_test_assets.h"
+
+namespace gendp::dds {
+namespace {
+
+using test::steady_seconds;
+
+PolicyConfig tiny_policy() {
+  PolicyConfig c = PolicyConfig::cpu();
+  c.encoder.in_channels = 3;  // xyz only (no semantics: no backbone needed)
+  c.encoder.num_points = 300;
+  c.encoder.sa1 = {64, 0.05f, 8, {16, 32}};
+  c.encoder.sa2 = {16, 0.1f, 8, {32, 32}};
+  c.encoder.sa3_mlp = {64, 64};
+  c.encoder.head_hidden = 64;
+  c.encoder.out_dim = 32;
+  c.unet.down_dims = {32, 64};
+  c.unet.step_embed_dim = 16;
+  c.diffusion.sampler = SamplerKind::kDdim;
+  c.diffusion.num_inference_steps = 4;
+  return c;
+}
+
+TEST(DdsPolicyNode, TwentyPercentDroppedImagesAreSkippedStepsAndThePolicyKeepsRunning) {
+  constexpr std::uint32_t kDomain = 114;
+  DdsDomain domain(kDomain, loopback_config_xml());
+  DdsParticipant cameras_side(kDomain), policy_side(kDomain), arm_side(kDomain);
+
+  // Perception + policy, as `gendp deploy` builds them (small sizes).
+  ::gendp::test::FieldScene scene;
+  auto panda = std::make_shared<const RobotModel>(
+      RobotModel::from_urdf_file(::gendp::test::panda_urdf_path()));
+  ArmPlacement arm{"arm", panda, Eigen::Isometry3d::Identity()};
+  arm.base.translation() = Eigen::Vector3d(0.45, 0.05, 0.03);
+  RobotSet robots(std::vector<ArmPlacement>{arm});
+  ObservationPipelineConfig pc;
+  pc.field = ::gendp::test::scene_config(scene, 300, 50, 0, 8, 12, 16);
+  pc.gripper.num_points = 50;
+  pc.robot_cloud.total_points = 1000;
+  ObservationPipeline pipeline(pc, robots, nullptr, {});
+  const PolicyConfig cfg = tiny_policy();
+  const std::string weights =
+      (std::filesystem::temp_directory_path() / "gendp_dds_policy_node_test.safetensors").string();
+  ::gendp::test::write_random_policy(cfg, weights, 11);
+  const auto model = PolicyModel::load(weights, cfg);
+  PolicyData data(*model);
+  SerialExecutor exec;
+  PolicyNodeConfig nc;
+  nc.views = pc.field.views;
+  nc.height = scene.height;
+  nc.width = scene.width;
+  nc.joint_dof = 8;
+  PolicyNode node(policy_side, nc, pipeline, *model, data, exec);
+  DdsReader<ActionChunkMsg> chunks(arm_side, kActionChunkTopic, action_qos());
+
+  // The camera side.
+  std::vector<std::unique_ptr<DdsWriter<ImageMsg>>> color_w, depth_w;
+  std::vector<std::unique_ptr<DdsWriter<CameraInfoMsg>>> info_w;
+  std::vector<std::unique_ptr<DdsWriter<PoseStampedMsg>>> pose_w;
+  std::vector<CameraInfoMessage> infos(nc.views.size());
+  char world[] = "world", rgb8[] = "rgb8", mono16[] = "16UC1";
+  for (std::size_t v = 0; v < nc.views.size(); ++v) {
+    color_w.push_back(std::make_unique<DdsWriter<ImageMsg>>(
+        cameras_side, image_topic(nc.views[v], ImageStream::kColor), image_qos()));
+    depth_w.push_back(std::make_unique<DdsWriter<ImageMsg>>(
+        cameras_side, image_topic(nc.views[v], ImageStream::kDepth), image_qos()));
+    info_w.push_back(std::make_unique<DdsWriter<CameraInfoMsg>>(
+        cameras_side, camera_info_topic(nc.views[v]), camera_info_qos()));
+    pose_w.push_back(std::make_unique<DdsWriter<PoseStampedMsg>>(
+        cameras_side, camera_pose_topic(nc.views[v]), camera_info_qos()));
+    infos[v].set(scene.intrinsic(), scene.height, scene.width, 0.0);
+    info_w[v]->write(infos[v].msg());
+    pose_w[v]->write(camera_pose_message(scene.world_in_camera(static_cast<int>(v)), 0.0, world));
+  }
+  DdsWriter<JointStateMsg> joints_w(cameras_side, kJointStatesTopic, state_qos());
+  ASSERT_TRUE(joints_w.wait_for_readers(1, 5.0));
+  ASSERT_TRUE(color_w.back()->wait_for_readers(1, 5.0));
+  const double ready_end = steady_seconds() + 5.0;
+  while (!node.cameras_ready() && steady_seconds() < ready_end) {
+    node.poll();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(node.cameras_ready());
+
+  std::vector<std::vector<std::uint16_t>> depth;
+  std::vector<std::uint8_t> color(static_cast<std::size_t>(scene.width * scene.height * 3), 90);
+  for (int v = 0; v < scene.views(); ++v) depth.push_back(scene.depth(v));
+  std::vector<double> q(::gendp::test::kPandaReady.begin(), ::gendp::test::kPandaReady.end());
+  std::mt19937 rng(5);
+  std::bernoulli_distribution drop(0.2);
+  constexpr int kInstants = 30;
+  int instants_with_drops = 0, dropped = 0;
+  for (int k = 0; k < kInstants; ++k) {
+    const double stamp = 0.1 * k;
+    bool any = false;
+    for (std::size_t v = 0; v < nc.views.size(); ++v) {
+      ImageMsg c{}, d{};
+      c.header.stamp = d.header.stamp = to_time_msg(stamp);
+      c.header.frame_id = d.header.frame_id = world;
+      c.height = d.height = static_cast<std::uint32_t>(scene.height);
+      c.width = d.width = static_cast<std::uint32_t>(scene.width);
+      c.encoding = rgb8;
+      c.step = c.width * 3;
+      c.data._length = c.data._maximum = static_cast<std::uint32_t>(color.size());
+      c.data._buffer = color.data();
+      d.encoding = mono16;
+      d.step = d.width * 2;
+      d.data._length = d.data._maximum = static_cast<std::uint32_t>(depth[v].size() * 2);
+      d.data._buffer = reinterpret_cast<std::uint8_t*>(depth[v].data());
+      if (drop(rng)) {
+        any = true;
+        ++dropped;
+      } else {
+        color_w[v]->write(c);
+      }
+      if (drop(rng)) {
+        any = true;
+        ++dropped;
+      } else {
+        depth_w[v]->write(d);
+      }
+    }
+    JointStateMsg js{};
+    js.header.stamp = to_time_msg(stamp);
+    js.position._length = js.position._maximum = 8;
+    js.position._buffer = q.data();
+    joints_w.write(js);
+    instants_with_drops += any;
+    // The node's loop for this instant's period (it waits out the grace for incomplete ones).
+    const double end = steady_seconds() + 0.1;
+    while (steady_seconds() < end) {
+      node.poll();
+      node.step(steady_seconds());
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+  // What the arm side receives are well-formed chunks (random weights: any finite pose).
+  ChunkLimits anywhere;
+  anywhere.workspace = {{-1e3, -1e3, -1e3}, {1e3, 1e3, 1e3}};
+  anywhere.gripper_min = -1e3;
+  anywhere.gripper_max = 1e3;
+  int received = 0;
+  chunks.take([&](const ActionChunkMsg& m, const dds_sample_info_t&) {
+    received += validate_action_chunk(m, anywhere, std::nullopt).ok;
+  });
+  std::printf("%d of %d image samples dropped (%d instants touched): %s\n", dropped, kInstants * 8,
+              instants_with_drops, node.report().c_str());
+  const SyncCounts& s = node.sync_counts();
+  EXPECT_EQ(s.used() + s.skipped(), kInstants);  // every instant decided once
+  EXPECT_GE(s.skipped(), instants_with_drops);   // (more only if loopback itself lost one)
+  EXPECT_GT(s.used(), 0);
+  EXPECT_EQ(node.chunks_published(), s.used());  // every used instant publishes
+  EXPECT_GE(node.policy_steps(), 1);
+  EXPECT_EQ(node.errors(), 0);
+  EXPECT_GT(received, 0);
+  std::filesystem::remove(weights);
+}
+
+}  // namespace
+}  // namespace gendp::dds
