@@ -14,6 +14,8 @@
 //     backbone) rt/<v>/instance_label/image_raw    sensor_msgs/Image 16UC1   the twin only
 //   rt/joint_states                      sensor_msgs/JointState   state_qos
 //   rt/ee_pose                           geometry_msgs/PoseStamped (TCP; arm 0)  state_qos
+//   rt/robot_base_pose                   geometry_msgs/PoseStamped (arm 0's base in world)
+//                                                                   camera_info_qos
 //   rt/gendp/action_chunk                gendp_msgs/ActionChunk   action_qos
 // Type names are ROS 2's DDS names, e.g. "sensor_msgs::msg::dds_::Image_".
 #include <string>
@@ -72,6 +74,7 @@ std::string camera_info_topic(const std::string& view);
 std::string camera_pose_topic(const std::string& view);
 inline constexpr const char* kJointStatesTopic = "rt/joint_states";
 inline constexpr const char* kEePoseTopic = "rt/ee_pose";
+inline constexpr const char* kRobotBasePoseTopic = "rt/robot_base_pose";
 inline constexpr const char* kActionChunkTopic = "rt/gendp/action_chunk";
 
 // ROS 2 time <-> seconds (sec may be negative; nanosec < 1e9).
