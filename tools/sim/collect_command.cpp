@@ -17,6 +17,7 @@
 #include "core/init_error.h"
 #include "platform/episode_file.h"
 #include "sim_bullet/oracle_rollout.h"
+#include "support/command_args.h"
 #include "support/progress_bar.h"
 
 namespace gendp::tools {
@@ -27,33 +28,6 @@ struct CollectArgs {
   std::int64_t episodes = 200, seed_start = 0;
   bool no_images = false;
 };
-
-void parse_shard(const std::string& s, std::int64_t& k, std::int64_t& n) {
-  const auto slash = s.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument(s);
-    k = std::stoll(s.substr(0, slash));
-    n = std::stoll(s.substr(slash + 1));
-  } catch (const std::exception&) {
-    throw InitError("--shard must be k/n with 0 <= k < n, got '" + s + "'");
-  }
-  if (n < 1 || k < 0 || k >= n) {
-    throw InitError("--shard must be k/n with 0 <= k < n, got '" + s + "'");
-  }
-}
-
-void require_writable_dir(const std::string& dir) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir)) {
-    throw InitError("--out '" + dir + "': cannot create the output folder" +
-                    (ec ? " (" + ec.message() + ")" : std::string()));
-  }
-  if (::access(dir.c_str(), W_OK) != 0) {
-    throw InitError("--out '" + dir + "': the output folder is not writable");
-  }
-}
 
 void run_collect(const CollectArgs& a) {
   if (a.episodes < 1) throw InitError("--episodes must be >= 1");

@@ -1,0 +1,105 @@
+#pragma once
+// A closed-loop episode in the twin driven by the static runtime: the same
+// ObservationPipeline and policy_step that run on the robot, fed by the twin's cameras.
+//
+// Per policy step t (10 Hz), as Diffusion Policy executes a chunk: when t is a multiple of
+// n_action_steps, the fields of frames t - 1 and t (frame 0 repeated at the start, as the
+// training windows pad) go through the encoder and the sampler, and the chunk's
+// n_action_steps rows are executed one per step through the task's 50 Hz controller. Every
+// step renders (as the demonstrations did); fields are built only for the frames a chunk reads. A
+// step whose perception or policy reports an error is counted and the arm holds the last commanded
+// action (never NaN actions).
+//
+// The episode ends after TaskConfig::max_steps or once the task's success criterion has held
+// for `stable_success_steps` consecutive steps (the state a final-state check would see).
+// Noise seed of the chunk at step t: seed * 1009 + t, so a (policy, seed) pair gives the same
+// episode on every run and thread count.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/executor.h"
+#include "core/feature_backbone.h"
+#include "core/observation_pipeline.h"
+#include "core/policy.h"
+#include "sim_bullet/task.h"
+#include "sim_bullet/twin_cameras.h"
+
+namespace gendp::sim {
+
+struct PolicyRolloutOptions {
+  CameraRigConfig cameras;
+  RasterizerConfig raster;
+  int stable_success_steps = 20;
+  // Keep every step's colour image of this view (videos); -1 = none.
+  int video_view = -1;
+  // Keep the first frame's field and colour images (semantic-field pictures).
+  bool keep_first_field = false;
+};
+
+// Wall times of one episode's stages, ms, one entry per computed frame (fields) or chunk.
+struct StageTimes {
+  std::vector<double> features, field, encoder, denoise;
+};
+
+struct PolicyEpisode {
+  std::uint64_t seed = 0;
+  std::string instance;
+  bool success = false;
+  int steps = 0;
+  int chunks = 0;
+  int failed_steps = 0;  // perception or policy errors (the arm held)
+  std::string first_error;
+  StageTimes times;
+  std::vector<std::vector<std::uint8_t>> video;  // per step: height x width x 3 RGB
+  int video_height = 0, video_width = 0;
+  std::vector<float> first_field;                       // (3 + S) x N of frame 0
+  std::vector<std::vector<std::uint8_t>> first_colors;  // per field view, frame 0 RGB
+};
+
+class PolicyRollout {
+ public:
+  // The policy's config must match the pipeline's field (N, 3 + S) and the task's arms
+  // (InitError). backbone may be null without semantics; model, backbone and executor must
+  // outlive this object.
+  PolicyRollout(const std::string& task_name, const TaskConfig& task_config,
+                const PolicyModel& model, const ObservationPipelineConfig& pipeline,
+                FeatureBackbone* backbone, std::span<const float> reference_descriptors,
+                Executor& executor, const PolicyRolloutOptions& options = {});
+  ~PolicyRollout();
+
+  PolicyEpisode run(std::uint64_t seed);
+  // Videos on (the options' video_view) or off for the next runs.
+  void record_video(bool on) { video_on_ = on; }
+  Task& task() { return *task_; }
+  const ObservationPipeline& pipeline() const { return *pipeline_; }
+  // The views of the last computed frame (pictures).
+  std::span<const ObservationView> last_views() const { return views_; }
+  // The field views' cameras as recorded (pictures).
+  const std::vector<gendp::CameraModel>& cameras() const { return recorded_cameras_; }
+
+ private:
+  // Renders and builds the field of the current state into fields_[slot]; false on error.
+  bool observe(int slot, PolicyEpisode& ep);
+
+  const PolicyModel& model_;
+  Executor& executor_;
+  PolicyRolloutOptions options_;
+  std::unique_ptr<Task> task_;
+  TwinCameras cameras_;
+  std::vector<gendp::CameraModel> recorded_cameras_;  // as an episode file carries them
+  std::vector<int> view_index_;                       // field view -> rig camera
+  Eigen::Isometry3d base_ = Eigen::Isometry3d::Identity();
+  std::shared_ptr<const RobotModel> robot_model_;
+  std::unique_ptr<RobotSet> robots_;
+  std::unique_ptr<ObservationPipeline> pipeline_;
+  std::unique_ptr<PolicyData> data_;
+  std::vector<ObservationView> views_;
+  std::vector<std::vector<float>> fields_;  // n_obs_steps frames, oldest first
+  std::vector<double> q_;
+  bool video_on_ = true;
+};
+
+}  // namespace gendp::sim

@@ -1,0 +1,265 @@
+// gendp eval --policy FILE --task T --split {train,test} --episodes N --seed-start S --out DIR
+//            [--shard k/n] [--videos K] [--threads T]
+// Closed-loop rollouts in the twin with the static runtime (sim::PolicyRollout: the robot's
+// ObservationPipeline + policy_step), success per the seed's criteria (spec §7), the success
+// rate with a 95 % Wilson interval, a per-instance breakdown, per-stage latency p50/p99, the
+// first K rollouts as videos and the first episode's semantic-field pictures.
+// Writes DIR/eval.json, DIR/eval.md, DIR/videos/episode_<seed>.mp4, DIR/field/.
+// Seeds S .. S + N - 1 (this shard's share: index i with i % n == k). Demonstrations use
+// seeds from 0 (gendp collect); evaluate on seeds far from them (the README uses 100000+).
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/init_error.h"
+#include "platform/thread_pool.h"
+#include "platform/video_file.h"
+#include "sim_bullet/policy_rollout.h"
+#include "support/command_args.h"
+#include "support/field_picture_set.h"
+#include "support/policy_bundle.h"
+
+namespace gendp::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct EvalArgs {
+  std::string policy, task, split = "test", out, shard = "0/1";
+  std::int64_t episodes = 50, seed_start = 100000;
+  int videos = 3, threads = 0, video_view = 2;
+};
+
+struct Wilson {
+  double rate, low, high;
+};
+
+// 95 % Wilson score interval of s successes in n trials.
+Wilson wilson(std::int64_t s, std::int64_t n) {
+  if (n == 0) return {0, 0, 1};
+  const double z = 1.959963984540054, p = static_cast<double>(s) / n, nn = static_cast<double>(n);
+  const double d = 1 + z * z / nn;
+  const double c = (p + z * z / (2 * nn)) / d;
+  const double h = z / d * std::sqrt(p * (1 - p) / nn + z * z / (4 * nn * nn));
+  return {p, std::max(0.0, c - h), std::min(1.0, c + h)};
+}
+
+// Nearest-rank percentile (q in (0, 1]); 0 for no samples.
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[std::min(v.size() - 1, k == 0 ? 0 : k - 1)];
+}
+
+void run_eval(const EvalArgs& a) {
+  if (a.episodes < 1) throw InitError("--episodes must be >= 1");
+  if (a.split != "train" && a.split != "test")
+    throw InitError("--split must be train or test, got '" + a.split + "'");
+  std::int64_t shard_k = 0, shard_n = 1;
+  parse_shard(a.shard, shard_k, shard_n);
+  require_writable_dir(a.out);
+
+  PolicyBundle bundle = load_policy_bundle(a.policy, a.threads);
+  const TaskConfig& tc = bundle.task;
+  const std::string task = a.task.empty() ? tc.task : a.task;
+  if (task != tc.task) {
+    throw InitError("--task " + task + ": policy '" + a.policy + "' was trained for '" + tc.task +
+                    "'");
+  }
+  BackboneInstance backbone;
+  if (tc.backbone) backbone = tc.make_backbone();
+  ThreadPool pool(tc.policy.threads);
+  sim::TaskConfig twin;
+  twin.split = a.split;
+  twin.robot_urdf = tc.field.robot.urdf;
+  sim::PolicyRolloutOptions opt;
+  opt.video_view = a.videos > 0 ? a.video_view : -1;
+  opt.keep_first_field = true;
+  sim::PolicyRollout rollout(task, twin, *bundle.model, tc.field.pipeline, backbone.backbone.get(),
+                             tc.refs, pool, opt);
+  const std::string label = tc.backbone_label();
+  std::printf("eval %s (%s split) with %s: backbone %s, %s-%d, %d thread(s)\n", task.c_str(),
+              a.split.c_str(), a.policy.c_str(), label.c_str(),
+              tc.policy.diffusion.sampler == SamplerKind::kDdim ? "DDIM" : "DDPM",
+              tc.policy.diffusion.sampler == SamplerKind::kDdim
+                  ? tc.policy.diffusion.num_inference_steps
+                  : tc.policy.diffusion.num_train_timesteps,
+              tc.policy.threads);
+
+  nlohmann::json episodes = nlohmann::json::array();
+  std::map<std::string, std::pair<int, int>> per_instance;  // instance -> (successes, runs)
+  sim::StageTimes all;
+  std::vector<double> fields_ms, policy_ms;
+  std::int64_t successes = 0, runs = 0, failed_steps = 0;
+  const auto t_start = std::chrono::steady_clock::now();
+  for (std::int64_t i = 0; i < a.episodes; ++i) {
+    if (i % shard_n != shard_k) continue;
+    const auto seed = static_cast<std::uint64_t>(a.seed_start + i);
+    rollout.record_video(runs < a.videos);
+    const sim::PolicyEpisode ep = rollout.run(seed);
+    ++runs;
+    successes += ep.success ? 1 : 0;
+    failed_steps += ep.failed_steps;
+    auto& pi = per_instance[ep.instance];
+    pi.first += ep.success ? 1 : 0;
+    pi.second += 1;
+    const auto& t = ep.times;
+    for (std::size_t k = 0; k < t.field.size(); ++k)
+      fields_ms.push_back(t.features[k] + t.field[k]);
+    for (std::size_t k = 0; k < t.denoise.size(); ++k)
+      policy_ms.push_back(t.encoder[k] + t.denoise[k]);
+    all.features.insert(all.features.end(), t.features.begin(), t.features.end());
+    all.field.insert(all.field.end(), t.field.begin(), t.field.end());
+    all.encoder.insert(all.encoder.end(), t.encoder.begin(), t.encoder.end());
+    all.denoise.insert(all.denoise.end(), t.denoise.begin(), t.denoise.end());
+    std::printf("  seed %llu  %-18s %s  %3d steps  %2d chunks  policy p50 %.1f ms%s%s\n",
+                static_cast<unsigned long long>(seed), ep.instance.c_str(),
+                ep.success ? "success" : "FAILURE", ep.steps, ep.chunks,
+                percentile(
+                    [&] {
+                      std::vector<double> v;
+                      for (std::size_t k = 0; k < t.denoise.size(); ++k)
+                        v.push_back(t.encoder[k] + t.denoise[k]);
+                      return v;
+                    }(),
+                    0.5),
+                ep.failed_steps ? "  failed steps: " : "",
+                ep.failed_steps
+                    ? (std::to_string(ep.failed_steps) + " (" + ep.first_error + ")").c_str()
+                    : "");
+    std::fflush(stdout);
+    std::string video;
+    if (runs <= a.videos && !ep.video.empty()) {
+      fs::create_directories(fs::path(a.out) / "videos");
+      video = (fs::path(a.out) / "videos" / ("episode_" + std::to_string(seed) + ".mp4")).string();
+      write_video(video, ep.video, ep.video_height, ep.video_width, 10.0);
+    }
+    if (runs == 1 && !ep.first_field.empty()) {
+      std::vector<PictureView> pics;
+      const auto& cams = rollout.cameras();
+      const auto& fc = tc.field.pipeline.field;
+      for (std::size_t v = 0; v < cams.size(); ++v)
+        pics.push_back(
+            {fc.views[v], cams[v], {ep.first_colors[v].data(), cams[v].height, cams[v].width}});
+      write_field_pictures((fs::path(a.out) / "field").string(), ep.first_field, fc, pics,
+                           {0.3, -0.7, 0.7}, 2);
+    }
+    episodes.push_back({{"seed", seed},
+                        {"instance", ep.instance},
+                        {"success", ep.success},
+                        {"steps", ep.steps},
+                        {"chunks", ep.chunks},
+                        {"failed_steps", ep.failed_steps},
+                        {"first_error", ep.first_error},
+                        {"video", video}});
+  }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  const Wilson w = wilson(successes, runs);
+  auto stage = [](const std::vector<double>& v) {
+    return nlohmann::json{
+        {"p50_ms", percentile(v, 0.5)}, {"p99_ms", percentile(v, 0.99)}, {"samples", v.size()}};
+  };
+  nlohmann::json instances = nlohmann::json::object();
+  for (const auto& [id, sr] : per_instance)
+    instances[id] = {{"successes", sr.first}, {"episodes", sr.second}};
+  const nlohmann::json report = {{"policy", a.policy},
+                                 {"task", task},
+                                 {"split", a.split},
+                                 {"backbone", label},
+                                 {"seed_start", a.seed_start},
+                                 {"episodes_requested", a.episodes},
+                                 {"shard", a.shard},
+                                 {"episodes", runs},
+                                 {"successes", successes},
+                                 {"success_rate", w.rate},
+                                 {"wilson95", {w.low, w.high}},
+                                 {"failed_steps", failed_steps},
+                                 {"per_instance", instances},
+                                 {"latency",
+                                  {{"features", stage(all.features)},
+                                   {"field", stage(all.field)},
+                                   {"fields_per_frame", stage(fields_ms)},
+                                   {"encoder", stage(all.encoder)},
+                                   {"denoise", stage(all.denoise)},
+                                   {"policy_step", stage(policy_ms)}}},
+                                 {"threads", tc.policy.threads},
+                                 {"wall_s", wall_s},
+                                 {"runs", episodes}};
+  std::ofstream(fs::path(a.out) / "eval.json") << report.dump(2) << "\n";
+
+  std::ofstream md(fs::path(a.out) / "eval.md");
+  char line[512];
+  md << "# Evaluation: " << task << ", " << a.split << " instances\n\n";
+  md << "Policy `" << a.policy << "`, backbone **" << label << "**, seeds " << a.seed_start << " - "
+     << (a.seed_start + a.episodes - 1) << " (shard " << a.shard << ").\n\n";
+  std::snprintf(line, sizeof line,
+                "**Success: %lld / %lld = %.1f %%** (95 %% Wilson interval %.1f - %.1f %%); "
+                "%lld failed steps; wall time %.0f s.\n\n",
+                static_cast<long long>(successes), static_cast<long long>(runs), 100 * w.rate,
+                100 * w.low, 100 * w.high, static_cast<long long>(failed_steps), wall_s);
+  md << line << "| instance | success |\n|---|---|\n";
+  for (const auto& [id, sr] : per_instance)
+    md << "| " << id << " | " << sr.first << " / " << sr.second << " |\n";
+  md << "\n| stage (" << tc.policy.threads
+     << " thread(s)) | p50 ms | p99 ms | samples |\n|---|---|---|---|\n";
+  const std::pair<const char*, const std::vector<double>*> rows[] = {
+      {"features (backbone)", &all.features},
+      {"field", &all.field},
+      {"encoder (n_obs frames)", &all.encoder},
+      {"denoising", &all.denoise},
+      {"policy step (encoder + denoising)", &policy_ms}};
+  for (const auto& [name, v] : rows) {
+    std::snprintf(line, sizeof line, "| %s | %.2f | %.2f | %zu |\n", name, percentile(*v, 0.5),
+                  percentile(*v, 0.99), v->size());
+    md << line;
+  }
+  std::printf(
+      "%s %s: %lld / %lld successes = %.1f %% (95 %% CI %.1f - %.1f %%), backbone %s; "
+      "policy step p50 %.1f ms p99 %.1f ms; fields p50 %.1f ms; %.0f s; wrote %s/eval.{json,md}\n",
+      task.c_str(), a.split.c_str(), static_cast<long long>(successes),
+      static_cast<long long>(runs), 100 * w.rate, 100 * w.low, 100 * w.high, label.c_str(),
+      percentile(policy_ms, 0.5), percentile(policy_ms, 0.99), percentile(fields_ms, 0.5), wall_s,
+      a.out.c_str());
+}
+
+}  // namespace
+
+void register_eval_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "eval",
+      "Closed-loop evaluation in the twin with the static runtime: success rate (95 % Wilson "
+      "interval), per-instance breakdown, stage latency, videos -> <out>/eval.{json,md}");
+  auto a = std::make_shared<EvalArgs>();
+  cmd->add_option("--policy", a->policy,
+                  "Weight file written by gendp train (carries its task config)")
+      ->required();
+  cmd->add_option("--task", a->task, "hang_mug or insert_pencil (default: the policy's task)");
+  cmd->add_option("--split", a->split, "Object instances: train (seen) or test (unseen)")
+      ->capture_default_str();
+  cmd->add_option("--episodes", a->episodes, "Number of seeds")->capture_default_str();
+  cmd->add_option("--seed-start", a->seed_start,
+                  "First seed (demonstrations use seeds from 0: keep them apart)")
+      ->capture_default_str();
+  cmd->add_option("--shard", a->shard, "k/n: run the seeds whose index i has i % n == k")
+      ->capture_default_str();
+  cmd->add_option("--out", a->out, "Output folder: eval.json, eval.md, videos/, field/")
+      ->required();
+  cmd->add_option("--videos", a->videos, "Write videos of the first K rollouts")
+      ->capture_default_str();
+  cmd->add_option("--video-view", a->video_view, "Camera index of the videos (0-3)")
+      ->capture_default_str();
+  cmd->add_option("--threads", a->threads, "Policy threads (default: the policy config's)");
+  cmd->callback([a] { run_eval(*a); });
+}
+
+}  // namespace gendp::tools

@@ -1,0 +1,24 @@
+#pragma once
+// A trained policy file with everything it was trained with: `gendp train` stores the
+// resolved task YAML in the weight file's metadata (kTaskConfigMetadataKey), so eval and
+// deploy rebuild the same field pipeline, backbone and reference descriptors from the file
+// alone, then load the runtime model against the policy section.
+#include <memory>
+#include <string>
+
+#include "core/policy.h"
+#include "support/task_config.h"
+
+namespace gendp::tools {
+
+struct PolicyBundle {
+  std::string path;
+  TaskConfig task;
+  std::unique_ptr<const PolicyModel> model;
+};
+
+// InitError naming the file: unreadable, no task config in the metadata, or weights that do
+// not match it. `threads` > 0 replaces policy.threads.
+PolicyBundle load_policy_bundle(const std::string& path, int threads = 0);
+
+}  // namespace gendp::tools
