@@ -1,0 +1,55 @@
+# Insert Pencil in the twin: Ours w/o semantics (xyz only; the ablation of
+# the seed's Table 2). Same data, policy sizes and training as configs/insert_pencil.yaml.
+# gendp train --config configs/insert_pencil_no_semantics.yaml --data data/insert_pencil --out runs/insert_pencil_no_semantics
+task: insert_pencil
+field:
+  semantics: false        # S = 0: the field is xyz only
+  preset: pencil          # spec §1: N 1000, gripper points, S 1, workspace box
+  feature_dim: 384
+robot:
+  urdf: assets/robots/panda/panda.urdf
+train:
+  steps: 3000
+  batch_size: 64
+  lr: 1.0e-4
+  betas: [0.95, 0.999]
+  weight_decay: 1.0e-6
+  warmup_steps: 500
+  ema_power: 0.75
+  ema_max_decay: 0.9999
+  grad_clip_norm: 0
+  seed: 0
+  checkpoint_every: 500
+  val_every: 250
+  val_batches: 4
+  val_ratio: 0.05
+  log_every: 10
+  threads: 2
+# The policy: the cpu preset's sizes (configs/policy_cpu.yaml says how they were chosen),
+# encoder sized for this task's field.
+policy:
+  n_obs_steps: 2
+  horizon: 16
+  n_action_steps: 8
+  arms: 1
+  threads: 2
+  encoder:
+    num_points: 1000
+    in_channels: 3            # xyz
+    sa1: {npoint: 128, radius: 0.04, nsample: 16, mlp: [32, 32, 64]}
+    sa2: {npoint: 32, radius: 0.08, nsample: 16, mlp: [64, 64, 128]}
+    sa3_mlp: [128, 256, 256]
+    head_hidden: 256
+    out_dim: 128
+    ball_query_padding: repeat_first
+  unet:
+    down_dims: [64, 128, 256]
+    kernel_size: 5
+    n_groups: 8
+    step_embed_dim: 64
+    cond_predict_scale: true
+  diffusion:
+    num_train_timesteps: 100
+    clip_sample: true
+    sampler: ddim
+    num_inference_steps: 16
