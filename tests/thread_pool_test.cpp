@@ -45,6 +45,27 @@ TEST(ThreadPool, EveryIndexRunsExactlyOnceOverManyCalls) {
   for (int h : hits) ASSERT_EQ(h, 200);
 }
 
+// Spinning and blocking waits, and calls that leave some workers without a chunk (they must
+// still not run a later call's job twice): every index exactly once per call.
+TEST(ThreadPool, ExactlyOnceWithIdleWorkersSpinningOrBlocking) {
+  for (int spin_us : {0, 50, 2000}) {
+    ThreadPool pool(4, spin_us);
+    std::vector<int> hits(64, 0);
+    for (int call = 0; call < 3000; ++call) {
+      const std::int64_t n = 1 + call % 64;  // 1 .. 4 chunks of >= 16
+      auto fn = [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t i = b; i < e; ++i) ++hits[i];
+      };
+      pool.parallel_for(n, 16, fn);
+    }
+    for (int i = 0; i < 64; ++i) {
+      int expected = 0;
+      for (int call = 0; call < 3000; ++call) expected += i < 1 + call % 64 ? 1 : 0;
+      ASSERT_EQ(hits[i], expected) << "spin_us " << spin_us << " index " << i;
+    }
+  }
+}
+
 TEST(ThreadPool, UsesSeveralThreadsAndAllocatesNothingPerCall) {
   ThreadPool pool(2);
   std::atomic<int> chunks{0};
@@ -59,6 +80,7 @@ TEST(ThreadPool, UsesSeveralThreadsAndAllocatesNothingPerCall) {
 
 TEST(ThreadPool, RejectsZeroThreads) {
   EXPECT_THROW(ThreadPool(0), InitError);
+  EXPECT_THROW(ThreadPool(2, -1), InitError);
 }
 
 TEST(SerialExecutor, RunsWholeRangeOnce) {
