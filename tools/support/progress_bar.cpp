@@ -32,11 +32,8 @@ std::string ProgressBar::format_duration(double s) {
 void ProgressBar::update(std::int64_t done, const std::string& extra) {
   ++updates_;
   const auto now = std::chrono::steady_clock::now();
-  if (tty_) {
-    if (now - last_draw_ < std::chrono::milliseconds(200)) return;
-  } else if (updates_ % 50 != 0) {
-    return;
-  }
+  // A terminal redraws in place 5 times a second; a log file gets a line every 15 s.
+  if (now - last_draw_ < (tty_ ? std::chrono::milliseconds(200) : std::chrono::seconds(15))) return;
   last_draw_ = now;
   draw(done, extra, false);
 }
