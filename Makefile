@@ -19,7 +19,7 @@ DEB_PACKAGES := build-essential cmake ninja-build pkg-config git clang-format py
 
 FORMAT_DIRS := core kernels platform sim_bullet train tools tests
 
-.PHONY: setup deps configure build test test-sanitize bench timing-check format format-check check-aarch64 clean
+.PHONY: setup deps configure build test test-sanitize bench timing-check demo reproduce format format-check check-aarch64 clean
 
 setup: deps build
 
@@ -75,6 +75,20 @@ timing-check:
 	  -DGENDP_WITH_BULLET=OFF -DGENDP_BENCH=OFF $(TIMING_ARCH)
 	cmake --build $(TIMING_BUILD) -j $(JOBS) --target $$(cd tests/timing && ls *_timing.cpp | sed 's/.cpp$$//')
 	python3 tests/timing/run.py $(TIMING_BUILD)/timing results/timing $(TIMING_ARGS)
+
+# The main job: the bundled Hang Mug policy on unseen mugs in the twin (no downloads).
+# Prints each outcome and the stage latency; writes results/demo/{eval.md,eval.json},
+# videos/ and the semantic-field pictures (field/). CI runs DEMO_EPISODES=1.
+DEMO_POLICY ?= policies/hang_mug.safetensors
+DEMO_EPISODES ?= 3
+demo: build
+	@test -f $(DEMO_POLICY) || { echo "demo: $(DEMO_POLICY) missing (make reproduce trains it)"; exit 1; }
+	$(BUILD)/bin/gendp eval --policy $(DEMO_POLICY) --split test --episodes $(DEMO_EPISODES) \
+	  --seed-start 200000 --videos 1 --out results/demo
+
+# The whole twin experiment (demonstrations, training, evaluation, table): hours; resumable.
+reproduce: build
+	GENDP=$(BUILD)/bin/gendp scripts/reproduce.sh
 
 format:
 	find $(FORMAT_DIRS) -name '*.h' -o -name '*.cpp' | xargs clang-format -i

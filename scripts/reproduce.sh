@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# The whole twin experiment of issue 8 (the seed's Table 2), end to end, resumable:
+#   demonstrations -> fields (cached) -> training of Ours and Ours w/o semantics -> closed-loop
+#   evaluation on seen (train) and unseen (test) instances -> results/eval/TABLE.md + README.
+# Every stage skips work that is already done (episodes present, run folders with a
+# policy.safetensors, eval folders with an eval.json) and training resumes from its last
+# checkpoint, so an interrupted run is continued by running this again.
+#
+#   scripts/reproduce.sh                      # everything (hours on 2 cores)
+#   TASKS=insert_pencil scripts/reproduce.sh  # one task
+# Environment: GENDP (binary, default build/bin/gendp), EPISODES_EVAL (default 50),
+# THREADS (libtorch threads for training, default 2), OMP_WAIT_POLICY (default passive: a
+# spinning OpenMP team collapses when the machine runs anything else).
+# Seeds: demonstrations 0.. (gendp collect keeps the successful ones), seen-instance eval
+# 100000.., unseen-instance eval 200000.. (disjoint from the demonstrations).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+GENDP=${GENDP:-build/bin/gendp}
+TASKS=${TASKS:-"hang_mug insert_pencil"}
+EPISODES_EVAL=${EPISODES_EVAL:-50}
+THREADS=${THREADS:-2}
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
+declare -A DEMOS=([hang_mug]=200 [insert_pencil]=100)   # spec §7 / Table 1
+
+stamp() { date -u +%FT%TZ; }
+timed() {  # timed <label> <command...>: runs it and appends the wall time to the stage log
+  local t0=$SECONDS
+  "$@"
+  echo "$(stamp) $1 ${*:2:3} ... $((SECONDS - t0)) s" >> results/eval/stage_times.log
+}
+mkdir -p results/eval data runs
+
+for task in $TASKS; do
+  want=${DEMOS[$task]}
+  have=$(ls data/$task/episode_*.hdf5 2>/dev/null | wc -l || true)
+  if [ "$have" -lt "$want" ]; then
+    # The oracle succeeds ~95-100 %: collect a margin of seeds, keep the first $want files.
+    timed collect "$GENDP" collect --task "$task" --split train --episodes $((want + want / 10 + 5)) \
+      --seed-start 0 --out "data/$task"
+  fi
+  # Exactly the first $want successful seeds form the dataset.
+  mkdir -p "data/${task}_demos"
+  ls -v "data/$task" | grep '^episode_.*\.hdf5$' | head -n "$want" | while read -r f; do
+    ln -sf "$(realpath "data/$task/$f")" "data/${task}_demos/$f"
+  done
+  for variant in "" _no_semantics; do
+    run=runs/$task$variant
+    if [ ! -f "$run/policy.safetensors" ]; then
+      resume=""
+      [ -d "$run/checkpoints" ] && [ -n "$(ls "$run/checkpoints" 2>/dev/null)" ] && resume=--resume
+      timed train "$GENDP" train --config "configs/$task$variant.yaml" --data "data/${task}_demos" \
+        --out "$run" --set train.threads="$THREADS" $resume
+    fi
+    for split in train test; do
+      out=results/eval/$task${variant}_$split
+      seed=$([ "$split" = train ] && echo 100000 || echo 200000)
+      if [ ! -f "$out/eval.json" ]; then
+        timed eval "$GENDP" eval --policy "$run/policy.safetensors" --split "$split" \
+          --episodes "$EPISODES_EVAL" --seed-start "$seed" --videos 1 --out "$out"
+      fi
+    done
+  done
+done
+python3 scripts/results_table.py results/eval README.md
