@@ -8,6 +8,7 @@
 #include "core/init_error.h"
 #include "core/observation_pipeline.h"
 #include "platform/episode_file.h"
+#include "platform/episode_observation.h"
 #include "support/field_picture_set.h"
 #include "support/task_config.h"
 
@@ -33,46 +34,14 @@ void run(const Args& a) {
   }
   auto model =
       std::make_shared<const RobotModel>(RobotModel::from_urdf_file(task.field.robot.urdf));
-  std::vector<ArmPlacement> arms;
-  for (int arm = 0; arm < ep.arms; ++arm) {
-    ArmPlacement p{"arm" + std::to_string(arm), model, Eigen::Isometry3d::Identity()};
-    const double* m = &ep.robot_base_pose_in_world[(a.frame * ep.arms + arm) * 16];
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) p.base.matrix()(r, c) = m[r * 4 + c];
-    arms.push_back(p);
-  }
-  const RobotSet robots(arms);
+  EpisodeObservation obs(ep, fc, model, a.episode);
+  obs.load_frame(a.frame);
   BackboneInstance backbone = task.make_backbone();
-  ObservationPipeline pipe(task.field.pipeline, robots, backbone.backbone.get(), task.refs);
-  const std::size_t pix = static_cast<std::size_t>(ep.height) * ep.width;
-  std::vector<CameraModel> cams;
-  std::vector<ObservationView> views;
+  ObservationPipeline pipe(task.field.pipeline, obs.robots(), backbone.backbone.get(), task.refs);
   std::vector<PictureView> pics;
-  cams.reserve(fc.views.size());
-  for (const std::string& name : fc.views) {
-    const EpisodeView& v = *ep.view(name);
-    Matrix3Rows k;
-    Matrix4Rows x;
-    std::copy_n(&v.intrinsic[a.frame * 9], 9, k.begin());
-    std::copy_n(&v.extrinsic[a.frame * 16], 16, x.begin());
-    cams.push_back(CameraModel::make(name, k, x, ep.width, ep.height));
-    ObservationView ov;
-    ov.color = {&v.color[a.frame * pix * 3], ep.height, ep.width};
-    ov.depth = {&v.depth[a.frame * pix], ep.height, ep.width};
-    if (!v.part_labels.empty())
-      ov.part_labels = {&v.part_labels[a.frame * pix], ep.height, ep.width};
-    if (!v.instance_labels.empty())
-      ov.instance_labels = {&v.instance_labels[a.frame * pix], ep.height, ep.width};
-    ov.camera = &cams.back();
-    views.push_back(ov);
-    pics.push_back({name, cams.back(), ov.color});
-  }
-  const int per_arm = robots.num_positions() / ep.arms, block = ep.full_joint_pos_dim / ep.arms;
-  std::vector<double> q(static_cast<std::size_t>(robots.num_positions()));
-  for (int arm = 0; arm < ep.arms; ++arm)
-    std::copy_n(&ep.full_joint_pos[a.frame * ep.full_joint_pos_dim + arm * block], per_arm,
-                &q[static_cast<std::size_t>(arm) * per_arm]);
-  const StepStatus s = pipe.step(views, q);
+  for (std::size_t v = 0; v < fc.views.size(); ++v)
+    pics.push_back({fc.views[v], obs.cameras()[v], obs.views()[v].color});
+  const StepStatus s = pipe.step(obs.views(), obs.joint_positions());
   if (!s.ok()) {
     throw InitError(std::string("field of frame ") + std::to_string(a.frame) + ": " +
                     step_code_name(s.code) + " (" + s.detail + ")");

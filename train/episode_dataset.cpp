@@ -1,5 +1,7 @@
 #include "train/episode_dataset.h"
 
+#include "platform/episode_observation.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -86,87 +88,20 @@ std::string cache_key(const std::string& file, const DatasetSpec& spec) {
   return hex;
 }
 
-Eigen::Isometry3d base_pose(const Episode& e, int arm) {
-  Eigen::Isometry3d b = Eigen::Isometry3d::Identity();
-  const double* m = &e.robot_base_pose_in_world[arm * 16];  // frame 0
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 4; ++c) b.matrix()(r, c) = m[r * 4 + c];
-  }
-  return b;
-}
-
 // Computes the fields of every frame. InitError naming the file (and key/frame) on failure.
 EpisodeTensors compute_episode(const std::string& file, const Episode& ep, const DatasetSpec& spec,
                                const std::shared_ptr<const RobotModel>& model,
                                FeatureBackbone* backbone, DatasetReport* report) {
   const SemanticFieldConfig& fc = spec.pipeline.field;
-  std::vector<ArmPlacement> arms;
-  for (int a = 0; a < ep.arms; ++a)
-    arms.push_back({"arm" + std::to_string(a), model, base_pose(ep, a)});
-  RobotSet robots(arms);
-  // full_joint_pos holds one block per arm; a block may list mimic-driven joints after the
-  // model's positions (Franka records both fingers, the model drives the second by mimic),
-  // so the first positions of each block are the model's.
-  const int per_arm = robots.num_positions() / ep.arms;
-  const int block = ep.full_joint_pos_dim / ep.arms;
-  if (ep.full_joint_pos_dim % ep.arms != 0 || block < per_arm) {
-    throw InitError("episode '" + file + "': observations/full_joint_pos has " +
-                    std::to_string(ep.full_joint_pos_dim) + " columns for " +
-                    std::to_string(ep.arms) + " arm(s); the robot description needs " +
-                    std::to_string(per_arm) + " positions per arm");
-  }
-  if (ep.height != fc.image_height || ep.width != fc.image_width) {
-    throw InitError("episode '" + file + "': images are " + std::to_string(ep.height) + "x" +
-                    std::to_string(ep.width) + ", the field config expects " +
-                    std::to_string(fc.image_height) + "x" + std::to_string(fc.image_width));
-  }
-  ObservationPipeline pipe(spec.pipeline, robots, backbone, spec.reference_descriptors);
-  const int V = fc.num_views();
-  std::vector<const EpisodeView*> views(V);
-  for (int v = 0; v < V; ++v) {
-    views[v] = ep.view(fc.views[v]);
-    if (!views[v]) {
-      throw InitError("episode '" + file + "': observations/images/" + fc.views[v] +
-                      "_color missing (view required by the field config)");
-    }
-  }
+  EpisodeObservation obs(ep, fc, model, file);
+  ObservationPipeline pipe(spec.pipeline, obs.robots(), backbone, spec.reference_descriptors);
   const int C = fc.output_channels(), N = fc.num_points;
-  const std::size_t pix = static_cast<std::size_t>(ep.height) * ep.width;
   EpisodeTensors out;
   out.name = fs::path(file).filename().string();
   out.fields = torch::empty({ep.frames, C, N});
-  std::vector<CameraModel> cams(V);
-  std::vector<double> q(static_cast<std::size_t>(robots.num_positions()));
-  std::vector<ObservationView> ov(V);
   for (std::int64_t t = 0; t < ep.frames; ++t) {
-    for (int v = 0; v < V; ++v) {
-      const EpisodeView& ev = *views[v];
-      Matrix3Rows k;
-      Matrix4Rows x;
-      std::copy_n(&ev.intrinsic[t * 9], 9, k.begin());
-      std::copy_n(&ev.extrinsic[t * 16], 16, x.begin());
-      try {
-        cams[v] = CameraModel::make(ev.name, k, x, ep.width, ep.height);
-      } catch (const InitError& e) {
-        throw InitError("episode '" + file + "': frame " + std::to_string(t) +
-                        ": observations/images/" + ev.name + "_intrinsic/_extrinsic: " + e.what());
-      }
-      ov[v].camera = &cams[v];
-      ov[v].color = {&ev.color[t * pix * 3], ep.height, ep.width};
-      ov[v].depth = {&ev.depth[t * pix], ep.height, ep.width};
-      ov[v].part_labels = ev.part_labels.empty()
-                              ? LabelImageView{}
-                              : LabelImageView{&ev.part_labels[t * pix], ep.height, ep.width};
-      ov[v].instance_labels =
-          ev.instance_labels.empty()
-              ? LabelImageView{}
-              : LabelImageView{&ev.instance_labels[t * pix], ep.height, ep.width};
-    }
-    for (int a = 0; a < ep.arms; ++a) {
-      const double* src = &ep.full_joint_pos[t * ep.full_joint_pos_dim + a * block];
-      std::copy_n(src, per_arm, &q[static_cast<std::size_t>(a) * per_arm]);
-    }
-    const StepStatus s = pipe.step(ov, q);
+    obs.load_frame(t);
+    const StepStatus s = pipe.step(obs.views(), obs.joint_positions());
     if (!s.ok()) {
       if (report) ++report->failed_frames;
       throw InitError("episode '" + file + "': frame " + std::to_string(t) +
