@@ -1,29 +1,10 @@
 #include "platform/backbone_config_yaml.h"
 
-#include <set>
-
 #include "core/init_error.h"
+#include "platform/yaml_fields.h"
 #include "platform/yaml_overrides.h"
 
 namespace gendp {
-
-namespace {
-
-[[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& m) {
-  throw InitError(source + ": backbone." + key + ": " + m);
-}
-
-template <class T>
-T scalar(const YAML::Node& n, const std::string& source, const std::string& key, const char* what) {
-  if (!n.IsScalar()) fail(source, key, std::string("expected ") + what);
-  try {
-    return n.as<T>();
-  } catch (const YAML::Exception&) {
-    fail(source, key, std::string("expected ") + what + ", got '" + n.Scalar() + "'");
-  }
-}
-
-}  // namespace
 
 BackboneSelection parse_backbone_config(const YAML::Node& backbone, const std::string& source) {
   if (!backbone || !backbone.IsMap()) {
@@ -31,63 +12,45 @@ BackboneSelection parse_backbone_config(const YAML::Node& backbone, const std::s
                     ": backbone: expected a section (kind: dinov2 | twin-parts | "
                     "color-pool, ...)");
   }
+  const YamlSection b(backbone, source, "backbone");
   BackboneSelection sel;
   sel.section = backbone;
-  if (!backbone["kind"]) fail(source, "kind", "missing (dinov2 | twin-parts | color-pool)");
-  sel.kind = scalar<std::string>(backbone["kind"], source, "kind", "a string");
+  if (!b.has("kind")) b.fail("kind", "missing (dinov2 | twin-parts | color-pool)");
+  b.get("kind", sel.kind);
   if (sel.kind != "dinov2" && sel.kind != "twin-parts" && sel.kind != "color-pool") {
-    fail(source, "kind", "expected one of dinov2, twin-parts, color-pool, got '" + sel.kind + "'");
+    b.fail("kind", "expected one of dinov2, twin-parts, color-pool, got '" + sel.kind + "'");
   }
-  if (backbone["threads"]) {
-    sel.threads = scalar<int>(backbone["threads"], source, "threads", "an integer");
-    if (sel.threads < 1)
-      fail(source, "threads", "must be >= 1, got " + std::to_string(sel.threads));
-  }
+  b.get("threads", sel.threads);
+  if (sel.threads < 1) b.fail("threads", "must be >= 1, got " + std::to_string(sel.threads));
   if (sel.kind != "dinov2") return sel;
 
-  static const std::set<std::string> kKeys = {
-      "kind", "model", "registers", "weights", "threads", "pos_interpolation", "round_to_u8"};
-  for (const auto& kv : backbone) {
-    const std::string key = kv.first.as<std::string>();
-    if (!kKeys.count(key)) {
-      fail(source, key,
-           "unknown key for kind dinov2 (model, registers, weights, threads, "
-           "pos_interpolation, round_to_u8)");
-    }
-  }
+  b.allow_only(
+      {"kind", "model", "registers", "weights", "threads", "pos_interpolation", "round_to_u8"});
   Dinov2Config c;
   c.threads = sel.threads;
-  if (backbone["model"]) {
-    const auto m = scalar<std::string>(backbone["model"], source, "model", "a string");
-    if (!dinov2_size_from_name(m, c.size)) {
-      fail(source, "model", "expected one of small, base, large, giant, got '" + m + "'");
-    }
+  std::string model;
+  b.get("model", model);
+  if (b.has("model") && !dinov2_size_from_name(model, c.size)) {
+    b.fail("model", "expected one of small, base, large, giant, got '" + model + "'");
   }
-  if (backbone["registers"]) {
-    c.registers = scalar<bool>(backbone["registers"], source, "registers", "true or false");
+  b.get("registers", c.registers);
+  if (b.has("weights")) {
+    b.get("weights", c.weights);
+    if (c.weights.empty()) b.fail("weights", "empty path");
   }
-  if (backbone["weights"]) {
-    c.weights = scalar<std::string>(backbone["weights"], source, "weights", "a path");
-    if (c.weights.empty()) fail(source, "weights", "empty path");
+  std::string interp;
+  b.get("pos_interpolation", interp);
+  if (interp == "bicubic") {
+    c.pos_interpolation = PosEmbedInterpolation::kBicubic;
+  } else if (interp == "bicubic-antialias") {
+    c.pos_interpolation = PosEmbedInterpolation::kBicubicAntialias;
+  } else if (interp == "bicubic-offset") {
+    c.pos_interpolation = PosEmbedInterpolation::kBicubicOffset;
+  } else if (b.has("pos_interpolation")) {
+    b.fail("pos_interpolation",
+           "expected one of bicubic, bicubic-antialias, bicubic-offset, got '" + interp + "'");
   }
-  if (backbone["pos_interpolation"]) {
-    const auto p =
-        scalar<std::string>(backbone["pos_interpolation"], source, "pos_interpolation", "a string");
-    if (p == "bicubic") {
-      c.pos_interpolation = PosEmbedInterpolation::kBicubic;
-    } else if (p == "bicubic-antialias") {
-      c.pos_interpolation = PosEmbedInterpolation::kBicubicAntialias;
-    } else if (p == "bicubic-offset") {
-      c.pos_interpolation = PosEmbedInterpolation::kBicubicOffset;
-    } else {
-      fail(source, "pos_interpolation",
-           "expected one of bicubic, bicubic-antialias, bicubic-offset, got '" + p + "'");
-    }
-  }
-  if (backbone["round_to_u8"]) {
-    c.round_resized_to_u8 =
-        scalar<bool>(backbone["round_to_u8"], source, "round_to_u8", "true or false");
-  }
+  b.get("round_to_u8", c.round_resized_to_u8);
   try {
     c.validate();
   } catch (const InitError& e) {
