@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kernels/bilinear_corners.h"
 #include "kernels/simd.h"
 
 namespace gendp::kernels {
@@ -53,37 +54,9 @@ void weigh_block(const FieldViewInput* views, int num_views, float mu, std::int6
   }
 }
 
-inline float corner_scale(int grid, int image) {
-  return image > 1 ? static_cast<float>(grid - 1) / static_cast<float>(image - 1) : 0.0f;
-}
-
-struct Corners {
-  const float* f[4] = {nullptr, nullptr, nullptr, nullptr};
-  float w[4] = {0, 0, 0, 0};
-};
-
-// The corner selection of kernels/bilinear_sample.cpp, operation for operation.
-inline Corners corners_at(const FeatureGridView& g, float sx, float sy, float u, float v) {
-  Corners c;
-  const float gx = u * sx, gy = v * sy;
-  if (!(gx > -1.0f && gx < static_cast<float>(g.w) && gy > -1.0f && gy < static_cast<float>(g.h))) {
-    return c;
-  }
-  const float fx0 = std::floor(gx), fy0 = std::floor(gy);
-  const int x0 = static_cast<int>(fx0), y0 = static_cast<int>(fy0);
-  const float ax = gx - fx0, ay = gy - fy0;
-  const float bx = 1.0f - ax, by = 1.0f - ay;
-  const int xs[2] = {x0, x0 + 1}, ys[2] = {y0, y0 + 1};
-  const float wx[2] = {bx, ax}, wy[2] = {by, ay};
-  for (int j = 0; j < 2; ++j) {
-    for (int i = 0; i < 2; ++i) {
-      if (xs[i] < 0 || xs[i] >= g.w || ys[j] < 0 || ys[j] >= g.h) continue;
-      c.f[j * 2 + i] = g.data + (static_cast<std::int64_t>(ys[j]) * g.w + xs[i]) * g.channels;
-      c.w[j * 2 + i] = wx[i] * wy[j];
-    }
-  }
-  return c;
-}
+using bilinear::corner_scale;
+using bilinear::Corners;
+using bilinear::corners_at;
 
 template <bool kSimd>
 void run(const FieldViewInput* views, int num_views, int dim, float mu, PointsView points,
