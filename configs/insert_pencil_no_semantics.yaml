@@ -6,6 +6,10 @@ field:
   semantics: false        # S = 0: the field is xyz only
   preset: pencil          # spec §1: N 1000, gripper points, S 1, workspace box
   feature_dim: 384
+  # Deviation from spec §1 (z >= 0.01 m): the twin's pencils (radius 3.5-4.8 mm) lie on the
+  # table top at z = 0, so a 1 cm floor removes the whole pencil from the field; 3 mm keeps
+  # its upper half and still drops the table (depth is 1 mm-quantised, < 0.5 mm error in z).
+  workspace_min: [-0.35, -0.3, 0.003]
 robot:
   urdf: assets/robots/panda/panda.urdf
 train:
