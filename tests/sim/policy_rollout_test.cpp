@@ -1,0 +1,109 @@
+// Closed-loop twin episodes with the static runtime (sim::PolicyRollout, behind gendp eval):
+// the same (policy, seed) gives the same episode on every run and thread count, chunks are
+// requested every n_action_steps, and a policy that does not fit the field is an init error.
+#include "sim_bullet/policy_rollout.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "core/init_error.h"
+#include "platform/thread_pool.h"
+#include "tests/support/policy_test_data.h"
+
+namespace gendp::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+ObservationPipelineConfig xyz_pipeline() {
+  ObservationPipelineConfig p;
+  p.field = without_semantics(pencil_field_config());
+  p.field.workspace.min[2] = 0.003f;  // as configs/insert_pencil.yaml: the pencil lies below 1 cm
+  p.gripper.num_points = p.field.num_gripper_points;
+  return p;
+}
+
+PolicyConfig tiny_policy(int in_channels) {
+  PolicyConfig c;
+  c.encoder.num_points = 1000;
+  c.encoder.in_channels = in_channels;
+  c.encoder.sa1 = {32, 0.04f, 8, {16, 16}};
+  c.encoder.sa2 = {8, 0.08f, 8, {16, 32}};
+  c.encoder.sa3_mlp = {32, 32};
+  c.encoder.head_hidden = 32;
+  c.encoder.out_dim = 16;
+  c.unet.down_dims = {32, 64};
+  c.unet.n_groups = 4;
+  c.unet.step_embed_dim = 32;
+  c.diffusion.sampler = SamplerKind::kDdim;
+  c.diffusion.num_inference_steps = 4;
+  return c;
+}
+
+struct Fixture {
+  fs::path dir = fs::temp_directory_path() / ("gendp_policy_rollout_" + std::to_string(::getpid()));
+  std::unique_ptr<const PolicyModel> model;
+  Fixture(int in_channels = 3) {
+    fs::create_directories(dir);
+    const PolicyConfig c = tiny_policy(in_channels);
+    model = PolicyModel::load(test::write_random_policy(c, (dir / "p.safetensors").string(), 5), c);
+  }
+  ~Fixture() { fs::remove_all(dir); }
+};
+
+TaskConfig short_task() {
+  TaskConfig t;
+  t.max_steps = 20;
+  t.split = "test";
+  return t;
+}
+
+TEST(PolicyRollout, SameSeedSameEpisodeOnAnyThreadCount) {
+  Fixture f;
+  SerialExecutor serial;
+  PolicyRolloutOptions opt;
+  opt.keep_first_field = true;
+  PolicyRollout a("insert_pencil", short_task(), *f.model, xyz_pipeline(), nullptr, {}, serial,
+                  opt);
+  const PolicyEpisode e1 = a.run(7);
+  const auto q1 = a.task().robot().arm_positions();
+  const PolicyEpisode e2 = a.run(7);  // the same object again
+  const auto q2 = a.task().robot().arm_positions();
+  ThreadPool pool(2);
+  PolicyRollout b("insert_pencil", short_task(), *f.model, xyz_pipeline(), nullptr, {}, pool, opt);
+  const PolicyEpisode e3 = b.run(7);
+  const auto q3 = b.task().robot().arm_positions();
+
+  EXPECT_EQ(e1.steps, 20);
+  EXPECT_EQ(e1.chunks, 3);  // steps 0, 8, 16 (n_action_steps 8)
+  EXPECT_EQ(e1.failed_steps, 0) << e1.first_error;
+  EXPECT_EQ(e1.times.field.size(), 5u);  // frames 0, 7, 8, 15, 16
+  ASSERT_FALSE(e1.first_field.empty());
+  for (const PolicyEpisode* e : {&e2, &e3}) {
+    EXPECT_EQ(e->steps, e1.steps);
+    EXPECT_EQ(e->success, e1.success);
+    EXPECT_EQ(e->instance, e1.instance);
+    EXPECT_EQ(e->first_field, e1.first_field);
+  }
+  EXPECT_EQ(q1, q2);
+  EXPECT_EQ(q1, q3);
+  // A different seed is a different episode.
+  const PolicyEpisode other = a.run(8);
+  EXPECT_NE(other.first_field, e1.first_field);
+}
+
+TEST(PolicyRollout, PolicyThatDoesNotFitTheFieldIsAnInitError) {
+  Fixture f(4);  // xyz + 1 semantic channel, but the field is xyz only
+  SerialExecutor serial;
+  try {
+    PolicyRollout r("insert_pencil", short_task(), *f.model, xyz_pipeline(), nullptr, {}, serial);
+    FAIL() << "expected an InitError";
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("4 x 1000"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace gendp::sim
