@@ -66,9 +66,12 @@ double measured_gemm_gflops() {
   return best;
 }
 
+// Model, data and thread pool live across repetitions, as in a control loop (a pool made
+// per repetition would time thread start-up and the first wake-up of a fresh worker).
 struct Rig {
   std::unique_ptr<PolicyModel> model;
   std::unique_ptr<PolicyData> data;
+  std::unique_ptr<ThreadPool> pool;
   std::vector<std::vector<float>> frames;
 };
 
@@ -89,13 +92,14 @@ Rig& rig(const std::string& preset, int steps, int threads) {
   r->model = std::make_unique<PolicyModel>(
       c, PolicyWeights::from_tensors(c, test::test_action_normalizer(c), w));
   r->data = std::make_unique<PolicyData>(*r->model);
+  r->pool = std::make_unique<ThreadPool>(threads);
   for (int f = 0; f < c.n_obs_steps; ++f) r->frames.push_back(test::random_field(c, 30 + f));
   return *rigs.emplace(key, std::move(r)).first->second;
 }
 
 void BM_PolicyStep(benchmark::State& state, std::string preset, int steps, int threads) {
   Rig& r = rig(preset, steps, threads);
-  ThreadPool pool(threads);
+  ThreadPool& pool = *r.pool;
   std::vector<const float*> frames;
   for (const auto& f : r.frames) frames.push_back(f.data());
   std::uint64_t seed = 0;
@@ -134,9 +138,9 @@ void register_all() {
         const std::string name = "BM_PolicyStep/" + preset + "/" +
                                  (steps == 100 ? "ddpm" : "ddim") + std::to_string(steps) +
                                  "/threads:" + std::to_string(threads);
-        // Single steps as repetitions: enough for a p99 on the cpu preset, fewer where one
-        // step takes seconds.
-        const int reps = preset == "cpu" ? (steps == 100 ? 30 : 100) : (steps == 100 ? 3 : 10);
+        // Single steps as repetitions: 1000 on the cpu preset's DDIM rows, so p99 is the 990th
+        // of 1000 sorted steps rather than the 2nd-worst of 100; fewer where a step takes seconds.
+        const int reps = preset == "cpu" ? (steps == 100 ? 30 : 1000) : (steps == 100 ? 3 : 10);
         benchmark::RegisterBenchmark(name.c_str(), BM_PolicyStep, preset, steps, threads)
             ->Iterations(1)
             ->Repetitions(reps)

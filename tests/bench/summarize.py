@@ -22,7 +22,7 @@ TIME_TARGETS = [
     ("BM_SemanticField/N:1000/G:100/S:1/D:1024", 10.0),
     ("BM_SemanticField/N:4000/G:400/S:3/D:384", 25.0),
     ("BM_SemanticField/N:4000/G:400/S:3/D:1024", 25.0),
-    ("BM_PolicyStep/cpu/ddim16/threads:2/iterations:1/repeats:100/real_time/p50", 15.0),
+    ("BM_PolicyStep/cpu/ddim16/threads:2/iterations:1/repeats:1000/real_time/p50", 15.0),
 ]
 # (benchmark, counter, minimum)
 COUNTER_TARGETS = [
@@ -32,8 +32,8 @@ COUNTER_TARGETS = [
 ]
 # (numerator, denominator, maximum ratio)
 RATIO_TARGETS = [
-    ("BM_PolicyStep/cpu/ddim16/threads:2/iterations:1/repeats:100/real_time/p99",
-     "BM_PolicyStep/cpu/ddim16/threads:2/iterations:1/repeats:100/real_time/p50", 1.2),
+    ("BM_PolicyStep/cpu/ddim16/threads:2/iterations:1/repeats:1000/real_time/p99",
+     "BM_PolicyStep/cpu/ddim16/threads:2/iterations:1/repeats:1000/real_time/p50", 1.2),
 ]
 
 
