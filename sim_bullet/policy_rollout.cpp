@@ -204,7 +204,7 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
     }
     task.step(hold);
     stable = task.success() ? stable + 1 : 0;
-    if (stable >= options_.stable_success_steps) break;
+    if (options_.stable_success_steps > 0 && stable >= options_.stable_success_steps) break;
   }
   ep.steps = task.steps_taken();
   ep.success = task.success();

@@ -10,8 +10,9 @@
 // step whose perception or policy reports an error is counted and the arm holds the last commanded
 // action (never NaN actions).
 //
-// The episode ends after TaskConfig::max_steps or once the task's success criterion has held
-// for `stable_success_steps` consecutive steps (the state a final-state check would see).
+// The episode runs TaskConfig::max_steps (400) and success is the criterion on the final state,
+// as spec §7 states it; with stable_success_steps > 0 it ends early once the criterion has
+// held for that many consecutive steps (faster, slightly more lenient).
 // Noise seed of the chunk at step t: seed * 1009 + t, so a (policy, seed) pair gives the same
 // episode on every run and thread count.
 #include <cstdint>
@@ -32,7 +33,7 @@ namespace gendp::sim {
 struct PolicyRolloutOptions {
   CameraRigConfig cameras;
   RasterizerConfig raster;
-  int stable_success_steps = 20;
+  int stable_success_steps = 0;
   // Keep every step's colour image of this view (videos); -1 = none.
   int video_view = -1;
   // Keep the first frame's field and colour images (semantic-field pictures).

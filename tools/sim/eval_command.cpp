@@ -35,7 +35,7 @@ namespace fs = std::filesystem;
 struct EvalArgs {
   std::string policy, task, split = "test", out, shard = "0/1";
   std::int64_t episodes = 50, seed_start = 100000;
-  int videos = 3, threads = 0, video_view = 2;
+  int videos = 3, threads = 0, video_view = 2, stop_on_success = 0;
 };
 
 struct Wilson {
@@ -84,6 +84,7 @@ void run_eval(const EvalArgs& a) {
   sim::PolicyRolloutOptions opt;
   opt.video_view = a.videos > 0 ? a.video_view : -1;
   opt.keep_first_field = true;
+  opt.stable_success_steps = a.stop_on_success;
   sim::PolicyRollout rollout(task, twin, *bundle.model, tc.field.pipeline, backbone.backbone.get(),
                              tc.refs, pool, opt);
   const std::string label = tc.backbone_label();
@@ -193,6 +194,7 @@ void run_eval(const EvalArgs& a) {
                                    {"denoise", stage(all.denoise)},
                                    {"policy_step", stage(policy_ms)}}},
                                  {"threads", tc.policy.threads},
+                                 {"stop_on_success", a.stop_on_success},
                                  {"wall_s", wall_s},
                                  {"runs", episodes}};
   std::ofstream(fs::path(a.out) / "eval.json") << report.dump(2) << "\n";
@@ -259,6 +261,10 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--video-view", a->video_view, "Camera index of the videos (0-3)")
       ->capture_default_str();
   cmd->add_option("--threads", a->threads, "Policy threads (default: the policy config's)");
+  cmd->add_option("--stop-on-success", a->stop_on_success,
+                  "End an episode once success has held this many steps (0: run all 400 steps "
+                  "and judge the final state, as spec §7)")
+      ->capture_default_str();
   cmd->callback([a] { run_eval(*a); });
 }
 
