@@ -33,7 +33,10 @@ void run_collect(const CollectArgs& a) {
   if (a.episodes < 1) throw InitError("--episodes must be >= 1");
   std::int64_t k = 0, n = 1;
   parse_shard(a.shard, k, n);
-  require_writable_dir(a.out);
+  if (!a.no_images) {
+    if (a.out.empty()) throw InitError("--out is required (unless --no-images)");
+    require_writable_dir(a.out);
+  }
   sim::TaskConfig cfg;
   cfg.split = a.split;
   sim::RolloutOptions opt;
@@ -44,6 +47,7 @@ void run_collect(const CollectArgs& a) {
   for (std::int64_t i = 0; i < a.episodes; ++i) mine += (i % n == k);
   ProgressBar bar("collect " + a.task, mine);
   std::int64_t done = 0, written = 0, failed = 0, steps = 0;
+  std::string failed_seeds;
   double physics_s = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::int64_t i = 0; i < a.episodes; ++i) {
@@ -54,10 +58,14 @@ void run_collect(const CollectArgs& a) {
     physics_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ep).count();
     steps += r.steps;
     if (r.success) {
-      write_episode(episode_path(a.out, static_cast<std::int64_t>(seed)), r.episode);
+      // Without images an episode cannot be a demonstration: success is only counted.
+      if (!a.no_images)
+        write_episode(episode_path(a.out, static_cast<std::int64_t>(seed)), r.episode);
       ++written;
     } else {
       ++failed;
+      failed_seeds +=
+          (failed_seeds.empty() ? "" : " ") + std::to_string(seed) + " (" + r.instance + ")";
     }
     ++done;
     bar.update(done, "ok " + std::to_string(written) + "  failed " + std::to_string(failed));
@@ -65,11 +73,14 @@ void run_collect(const CollectArgs& a) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   bar.finish("ok " + std::to_string(written) + "  failed " + std::to_string(failed));
   std::printf(
-      "collect %s (%s): %lld of %lld oracle runs succeeded and were written to %s "
+      "collect %s (%s): %lld of %lld oracle runs succeeded and %s "
       "(%lld failed, not written); %.1f policy steps/s, %.2f episodes/min\n",
       a.task.c_str(), a.split.c_str(), static_cast<long long>(written),
-      static_cast<long long>(done), a.out.c_str(), static_cast<long long>(failed),
-      steps / std::max(physics_s, 1e-9), 60.0 * done / std::max(wall, 1e-9));
+      static_cast<long long>(done),
+      a.no_images ? "were counted only (--no-images)" : ("were written to " + a.out).c_str(),
+      static_cast<long long>(failed), steps / std::max(physics_s, 1e-9),
+      60.0 * done / std::max(wall, 1e-9));
+  if (!failed_seeds.empty()) std::printf("failed seeds: %s\n", failed_seeds.c_str());
 }
 
 }  // namespace
@@ -82,9 +93,10 @@ void register_collect_command(CLI::App& app) {
   cmd->add_option("--split", args->split, "instance split: train or test");
   cmd->add_option("--episodes", args->episodes, "number of seeds to run (before sharding)");
   cmd->add_option("--seed-start", args->seed_start, "first seed");
-  cmd->add_option("--out", args->out, "output folder (created if missing)")->required();
+  cmd->add_option("--out", args->out, "output folder (created if missing)");
   cmd->add_option("--shard", args->shard, "k/n: run the seeds with index % n == k");
-  cmd->add_flag("--no-images", args->no_images, "skip rendering (physics-only timing)");
+  cmd->add_flag("--no-images", args->no_images,
+                "physics only: count oracle successes and time them, write nothing");
   cmd->callback([args] { run_collect(*args); });
 }
 
