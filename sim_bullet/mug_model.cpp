@@ -1,8 +1,10 @@
 #include "sim_bullet/mug_model.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "core/init_error.h"
 
@@ -78,7 +80,98 @@ std::vector<Vec3> make_handle_path(const MugParams& p) {
   return path;
 }
 
+// Convex hull (counter-clockwise) of 2D points (x, z), Andrew's monotone chain.
+std::vector<std::array<double, 2>> hull_2d(std::vector<std::array<double, 2>> p) {
+  std::sort(p.begin(), p.end());
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  auto cross = [](const std::array<double, 2>& o, const std::array<double, 2>& a,
+                  const std::array<double, 2>& b) {
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+  };
+  std::vector<std::array<double, 2>> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+// The z-range where the vertical line at x crosses the convex polygon; false if it misses.
+bool slice_polygon(const std::vector<std::array<double, 2>>& poly, double x, double* lo,
+                   double* hi) {
+  bool hit = false;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const auto& a = poly[i];
+    const auto& b = poly[(i + 1) % poly.size()];
+    if (x < std::min(a[0], b[0]) || x > std::max(a[0], b[0])) continue;
+    double z0 = 0, z1 = 0;
+    if (b[0] == a[0]) {
+      z0 = std::min(a[1], b[1]);
+      z1 = std::max(a[1], b[1]);
+    } else {
+      z0 = z1 = a[1] + (x - a[0]) / (b[0] - a[0]) * (b[1] - a[1]);
+    }
+    *lo = hit ? std::min(*lo, z0) : z0;
+    *hi = hit ? std::max(*hi, z1) : z1;
+    hit = true;
+  }
+  return hit;
+}
+
 }  // namespace
+
+HandleGap handle_gap(const PhysicsDescription& physics, double z_ref, double half_width,
+                     double band) {
+  std::vector<std::vector<std::array<double, 2>>> polys;
+  double x_max = 0;
+  for (const auto& piece : physics.pieces) {
+    double ylo = 1e9, yhi = -1e9;
+    std::vector<std::array<double, 2>> pts;
+    for (const auto& q : piece.points) {
+      ylo = std::min(ylo, q[1]);
+      yhi = std::max(yhi, q[1]);
+      pts.push_back({q[0], q[2]});
+      x_max = std::max(x_max, q[0]);
+    }
+    if (ylo > band || yhi < -band) continue;
+    polys.push_back(hull_2d(std::move(pts)));
+  }
+  HandleGap best;
+  constexpr double kStep = 0.0005;
+  bool past_wall = false;
+  for (double x = 0.0; x <= x_max; x += kStep) {
+    double upper = 1e9, lower = -1e9;
+    bool blocked = false;
+    for (double xs = x - half_width; xs <= x + half_width + 1e-9 && !blocked; xs += kStep) {
+      for (const auto& poly : polys) {
+        double lo = 0, hi = 0;
+        if (!slice_polygon(poly, xs, &lo, &hi)) continue;
+        if (lo <= z_ref && hi >= z_ref) {
+          blocked = true;  // the body wall or the handle's outer side at the reference height
+          break;
+        }
+        if (lo > z_ref) upper = std::min(upper, lo);
+        if (hi < z_ref) lower = std::max(lower, hi);
+      }
+    }
+    if (blocked) past_wall = true;
+    if (blocked || !past_wall || upper > 1e8 || lower < -1e8) continue;
+    if (!best.found || upper - lower > best.height) {
+      best.found = true;
+      best.height = upper - lower;
+      best.x = x;
+      best.z = 0.5 * (upper + lower);
+    }
+  }
+  return best;
+}
 
 void MugParams::validate() const {
   require(std::isfinite(body_radius) && body_radius >= 0.02 && body_radius <= 0.08, "body_radius",

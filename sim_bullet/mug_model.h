@@ -36,4 +36,19 @@ struct MugParams {
 // for the caller (the catalog) to fill.
 ObjectInstance make_mug(const MugParams& params);
 
+// The clear opening of a mug's handle loop in its collision pieces (what the physics collides
+// with; the render mesh's loop can be larger). The pieces reaching within `band` of the handle
+// plane (object y = 0) are projected on the xz-plane; a vertical strip of half width
+// `half_width` (a branch passing along y) is slid outward from the body wall, and at each x
+// the gap between the pieces' lowest point above and highest point below `z_ref` (the
+// handle centre's height) over the whole strip is measured. The strip position with the
+// tallest gap wins: gap height and its centre (x, z). found = false if no strip fits.
+struct HandleGap {
+  bool found = false;
+  double height = 0;  // clear vertical size (m)
+  double x = 0, z = 0;
+};
+HandleGap handle_gap(const PhysicsDescription& physics, double z_ref, double half_width,
+                     double band = 0.012);
+
 }  // namespace gendp::sim

@@ -82,12 +82,22 @@ ObjectInstance make_mug_tree(const MugTreeParams& p) {
   PhysicsDescription& ph = inst.physics;
   ph.pieces.push_back(disc_piece(p.base_radius, 0.0, p.base_height));
   ph.pieces.push_back(disc_piece(p.trunk_radius, p.base_height * 0.5, p.trunk_height));
+  // The branch: a 12-sided prism around its centre line (vertices on the rendered tube), from
+  // the trunk's axis to the tip, closed by the tip's knob (a ring one radius further out).
   ConvexPiece arm;
   const double br = p.branch_radius;
-  for (const Vec3& q : {along(0.0), along(reach)})
-    for (int c = 0; c < 8; ++c)
-      arm.points.push_back({q[0] + ((c & 1) ? br : -br) * 0.8, q[1] + ((c & 2) ? br : -br) * 0.8,
-                            q[2] + ((c & 4) ? br : -br) * 0.8});
+  const Vec3 side = {0.0, 1.0, 0.0};           // across the branch, horizontal
+  const Vec3 normal = {-dir[2], 0.0, dir[0]};  // across the branch, upwards
+  for (double s : {0.0, reach}) {
+    const Vec3 q = along(s);
+    for (int k = 0; k < 12; ++k) {
+      const double a = 2 * kPi * k / 12, c = br * std::cos(a), sn = br * std::sin(a);
+      arm.points.push_back({q[0] + c * side[0] + sn * normal[0],
+                            q[1] + c * side[1] + sn * normal[1],
+                            q[2] + c * side[2] + sn * normal[2]});
+    }
+  }
+  arm.points.push_back(along(reach + br));
   ph.pieces.push_back(std::move(arm));
   ph.mass_kg = p.mass_kg;
   ph.centre_of_mass = mesh_volume(mesh).centroid;

@@ -11,7 +11,7 @@ struct MugTreeParams {
   double branch_height = 0.21;  // where the branch leaves the trunk (centre line, m)
   double branch_length = 0.11;
   double branch_elevation_deg = 25;  // above horizontal
-  double branch_radius = 0.0065;
+  double branch_radius = 0.0045;     // a real mug tree's branch is 8 - 10 mm thick
   std::array<std::uint8_t, 3> colour = {150, 100, 60};
   std::array<std::uint8_t, 3> branch_colour = {170, 120, 70};
   double mass_kg = 1.5;   // the tasks keep the tree fixed

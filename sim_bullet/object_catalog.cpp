@@ -18,6 +18,10 @@ constexpr int kMugTrain = 8, kMugTest = 4;
 constexpr int kPencilTrain = 4, kPencilTest = 2;
 constexpr int kSharpenerTrain = 2, kSharpenerTest = 1;
 constexpr int kTreeTrain = 1, kTreeTest = 1;
+// Every mug's handle loop leaves a clear vertical gap of kMinHandleGap (collision pieces)
+// over a strip of half width kMinHandleGapHalfWidth: the thickest branch (5 mm radius) plus
+// both shapes' 1 mm collision margins. Real mug handles have >= 30 mm finger openings.
+constexpr double kMinHandleGap = 0.030, kMinHandleGapHalfWidth = 0.007;
 
 // Distinct saturated colours; instance i of a category takes entry (i * step) % size.
 constexpr std::array<std::array<std::uint8_t, 3>, 12> kPalette = {{{200, 40, 40},
@@ -73,6 +77,21 @@ MugParams mug_for(int i) {
   const double span_max =
       std::min(2 * (p.height - p.handle_radius - zc), 2 * (zc - p.handle_radius)) - 0.002;
   p.handle_span = std::min(d.uniform(0.45, 0.7) * p.height, span_max);
+  // A finger opening a mug tree's branch fits through with margin, measured in the collision
+  // pieces: widen the loop (span first, then reach) in 2 mm steps until it is clear.
+  for (int grow = 0;; ++grow) {
+    const ObjectInstance m = make_mug(p);
+    if (handle_gap(m.physics, m.mug->handle_centre[2], kMinHandleGapHalfWidth).height >=
+        kMinHandleGap)
+      break;
+    if (grow > 40)
+      throw InitError("object catalog: mug " + std::to_string(i) +
+                      ": cannot open its handle to the minimum opening");
+    if (p.handle_span + 0.002 <= span_max)
+      p.handle_span += 0.002;
+    else
+      p.handle_reach += 0.002;
+  }
   p.body_material.base = kPalette[(i * 5) % kPalette.size()];
   p.body_material.secondary = kPalette[(i * 5 + 4) % kPalette.size()];
   p.body_material.pattern = static_cast<Pattern>(i % 4);
@@ -116,6 +135,7 @@ MugTreeParams tree_for(int i) {
   p.branch_height = d.uniform(0.19, 0.23);
   p.branch_length = d.uniform(0.09, 0.12);
   p.branch_elevation_deg = d.uniform(20, 30);
+  p.branch_radius = d.uniform(0.004, 0.005);  // 8 - 10 mm thick, like a real mug tree's
   p.colour = kPalette[(i * 3 + 10) % kPalette.size()];
   return p;
 }

@@ -11,6 +11,18 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDt = 1.0 / kPolicyHz;
 constexpr double kOpenWidth = 0.045;  // approach opening: fingers clear a 5 mm rim by ~2 cm
 constexpr double kGraspBelowRim = 0.012;
+// Release: open wide (the fingers straddle the rim's wall), back out along the fingers and
+// up, then let the mug settle. Before it, the held mug is turned over kTiltSteps policy steps
+// by kTiltFraction of the angle to its hanging balance, so that it barely swings when let go
+// (a mug released upright swings ~70 degrees and can jam or be thrown off the branch).
+constexpr double kReleaseWidth = 0.06;
+constexpr int kReleaseSteps = 3;
+constexpr double kRetreatSpeed = 0.2;
+constexpr double kRetreatLift = 0.10;
+constexpr int kSettleSteps = 30;
+constexpr int kTiltSteps = 10;
+constexpr double kTiltFraction = 0.9;
+constexpr double kCollisionMargin = 0.001;  // Bullet margin of every convex piece (scene.cpp)
 
 Eigen::Vector3d vec(const Vec3& v) {
   return {v[0], v[1], v[2]};
@@ -33,43 +45,16 @@ double rim_outer_radius(const ObjectInstance& mug, const Eigen::Vector3d& d) {
   return best > 0.0 ? best : mug.mug->body_radius;
 }
 
-// The point of the handle opening (mug frame, handle plane y = 0) with the most vertical
-// clearance: scanning x between the body wall and the handle's centre line, the gap between
-// the handle's lowest vertex above and highest vertex below. A small or half-round handle's
-// clearance at the key frame's handle_centre can be less than the branch needs.
-Eigen::Vector3d threading_point(const ObjectInstance& mug) {
+// The point of the handle opening (mug frame, handle plane y = 0) put on the branch's centre
+// line: the centre of the tallest clear gap in the mug's collision pieces (what the physics
+// collides with) over a strip as wide as the branch plus both shapes' collision margins. The
+// render mesh's loop can be larger than the pieces', so its centre can sit mm off theirs.
+Eigen::Vector3d threading_point(const ObjectInstance& mug, const ObjectInstance& tree) {
   const MugKeyFrames& key = *mug.mug;
-  const TriangleMesh& m = mug.mesh;
-  std::vector<Eigen::Vector3d> handle;
-  double wall = 0.0;
-  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    for (std::uint32_t vi : m.triangles[t]) {
-      const auto& v = m.positions[vi];
-      if (std::fabs(v[1]) > 0.003) continue;
-      if (m.part[t] == kPartMugHandle) {
-        handle.emplace_back(v[0], v[1], v[2]);
-      } else if (m.part[t] == kPartMugBody || m.part[t] == kPartMugRim) {
-        wall = std::max(wall, static_cast<double>(v[0]));  // widest wall (taper: the top)
-      }
-    }
-  }
-  Eigen::Vector3d best = vec(key.handle_centre);
-  if (handle.empty() || wall <= 0.0) return best;
-  double best_gap = -1.0;
-  for (double x = wall + 0.008; x <= key.handle_centre[0] + 0.006; x += 0.001) {
-    double upper = 1e9, lower = -1e9;
-    for (const auto& h : handle) {
-      if (std::fabs(h.x() - x) > 0.0015) continue;
-      if (h.z() > key.handle_centre[2]) upper = std::min(upper, h.z());
-      if (h.z() < key.handle_centre[2]) lower = std::max(lower, h.z());
-    }
-    if (upper > 1e8 || lower < -1e8) continue;
-    if (upper - lower > best_gap) {
-      best_gap = upper - lower;
-      best = Eigen::Vector3d(x, 0.0, 0.5 * (upper + lower));
-    }
-  }
-  return best;
+  const double half_width = tree.tree->branch_radius + 2 * kCollisionMargin;
+  const HandleGap gap = handle_gap(mug.physics, key.handle_centre[2], half_width);
+  if (!gap.found) return vec(key.handle_centre);
+  return {gap.x, 0.0, gap.z};
 }
 
 }  // namespace
@@ -106,7 +91,7 @@ HangMugOracle::HangMugOracle(HangMugTask& task, int grasp_mode)
   const double along[kNumGraspModes] = {0.45, 0.35, 0.55};
   const Eigen::Vector3d hang_point = root + along[mode_] * length * branch_dir_;
   hang_mug_.linear() = r_hang;
-  thread_point_ = threading_point(task_.mug());
+  thread_point_ = threading_point(task_.mug(), task_.tree());
   hang_mug_.translation() = hang_point - r_hang * thread_point_;
 
   // Of the two top-down grasps (the gripper is symmetric) take the one that keeps the wrist
@@ -128,6 +113,22 @@ HangMugOracle::HangMugOracle(HangMugTask& task, int grasp_mode)
   mug_in_tcp_ = grasp_tcp_.inverse() * mug0;  // replaced by the measured one after the grasp
   motion_.reset(task_.controller().tcp_pose(), task_.robot().gripper_width());
   enter(Phase::kPreGrasp);
+}
+
+void HangMugOracle::start_tilt() {
+  tilt_start_ = motion_.command() * mug_in_tcp_;
+  const Eigen::Isometry3d mug = task_.mug_pose();
+  const TreeKeyFrames& tree = *task_.tree().tree;
+  const Eigen::Vector3d root = task_.tree_pose() * vec(tree.branch_root);
+  const Eigen::Vector3d th = mug * thread_point_;
+  tilt_pivot_ = root + (th - root).dot(branch_dir_) * branch_dir_;
+  // Signed angle about the branch from the pivot-to-centre-of-mass direction to straight down,
+  // both projected across the branch.
+  const Eigen::Vector3d com = mug * vec(task_.mug().physics.centre_of_mass);
+  auto across = [&](const Eigen::Vector3d& v) { return v - v.dot(branch_dir_) * branch_dir_; };
+  const Eigen::Vector3d a = across(com - tilt_pivot_).normalized();
+  const Eigen::Vector3d b = across(-Eigen::Vector3d::UnitZ()).normalized();
+  tilt_angle_ = kTiltFraction * std::atan2(a.cross(b).dot(branch_dir_), a.dot(b));
 }
 
 void HangMugOracle::enter(Phase p) {
@@ -157,6 +158,8 @@ const char* HangMugOracle::phase_name() const {
       return "thread";
     case Phase::kLower:
       return "lower";
+    case Phase::kTilt:
+      return "tilt";
     case Phase::kOpen:
       return "open";
     case Phase::kRetreat:
@@ -223,24 +226,38 @@ Action10 HangMugOracle::next_action() {
       break;
     case Phase::kLower:
       // Lower until the handle rests on the branch (privileged contact state), at most 5 cm.
-      if (task_.scene().in_contact(task_.mug_id(), task_.tree_id(), 5e-4) && phase_steps_ > 1) {
-        enter(Phase::kOpen);
-      } else if (motion_.step_towards(tcp_for_mug(lifted(hang_mug_, -0.05)), 0.015, 0.5, kDt)) {
-        enter(Phase::kOpen);
+      if ((task_.scene().in_contact(task_.mug_id(), task_.tree_id(), 5e-4) && phase_steps_ > 1) ||
+          motion_.step_towards(tcp_for_mug(lifted(hang_mug_, -0.05)), 0.015, 0.5, kDt)) {
+        start_tilt();
+        enter(Phase::kTilt);
       }
       break;
+    case Phase::kTilt: {
+      // Turn the held mug about the branch's centre line towards the pose it hangs in (its
+      // centre of mass below the branch), so that it barely swings when it is let go.
+      const double f = std::min(1.0, static_cast<double>(phase_steps_) / kTiltSteps);
+      const Eigen::Isometry3d turn = Eigen::Translation3d(tilt_pivot_) *
+                                     Eigen::AngleAxisd(f * tilt_angle_, branch_dir_) *
+                                     Eigen::Translation3d(-tilt_pivot_);
+      motion_.step_towards(tcp_for_mug(turn * tilt_start_), 0.3, 3.0, kDt);
+      if (phase_steps_ >= kTiltSteps + 2) enter(Phase::kOpen);
+      break;
+    }
     case Phase::kOpen:
-      motion_.set_gripper(kOpenWidth);
-      if (phase_steps_ >= 5) {
-        goal_ = lifted(motion_.command(), 0.10);
+      motion_.set_gripper(kReleaseWidth);
+      if (phase_steps_ >= kReleaseSteps) {
+        // Back out along the fingers (off the rim), then up.
+        goal_ = motion_.command();
+        goal_.translation() -= kRetreatLift * goal_.linear().col(2);
+        goal_.translation() += 0.5 * kRetreatLift * up;
         enter(Phase::kRetreat);
       }
       break;
     case Phase::kRetreat:
-      if (motion_.step_towards(goal_, 0.1, 1.0, kDt)) enter(Phase::kSettle);
+      if (motion_.step_towards(goal_, kRetreatSpeed, 1.0, kDt)) enter(Phase::kSettle);
       break;
     case Phase::kSettle:
-      if (phase_steps_ >= 20) enter(Phase::kDone);
+      if (phase_steps_ >= kSettleSteps) enter(Phase::kDone);
       break;
     case Phase::kDone:
       break;

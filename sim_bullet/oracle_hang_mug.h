@@ -25,6 +25,10 @@ class HangMugOracle {
   bool finished() const { return phase_ == Phase::kDone; }
   const char* phase_name() const;
   int grasp_mode() const { return mode_; }
+  // The planned mug pose on the branch and the point of the handle opening (mug frame) that
+  // is put on the branch's centre line.
+  const Eigen::Isometry3d& hang_pose() const { return hang_mug_; }
+  const Eigen::Vector3d& thread_point() const { return thread_point_; }
 
  private:
   enum class Phase {
@@ -36,12 +40,14 @@ class HangMugOracle {
     kPreHang,
     kThread,
     kLower,
+    kTilt,
     kOpen,
     kRetreat,
     kSettle,
     kDone
   };
   void enter(Phase p);
+  void start_tilt();
   Eigen::Isometry3d tcp_for_mug(const Eigen::Isometry3d& mug) const;
 
   HangMugTask& task_;
@@ -55,6 +61,11 @@ class HangMugOracle {
   Eigen::Isometry3d hang_mug_ = Eigen::Isometry3d::Identity();  // mug pose on the branch
   Eigen::Vector3d branch_dir_ = Eigen::Vector3d::UnitX();
   Eigen::Vector3d thread_point_ = Eigen::Vector3d::Zero();  // mug frame, on the branch
+  // Tilt before the release: the mug pose when the handle touched the branch, the point of
+  // the branch's centre line it turns about (world) and the angle to its hanging balance.
+  Eigen::Isometry3d tilt_start_ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d tilt_pivot_ = Eigen::Vector3d::Zero();
+  double tilt_angle_ = 0.0;
 };
 
 }  // namespace gendp::sim

@@ -164,6 +164,16 @@ TEST(ObjectCatalog, KeyFramesSitOnTheirParts) {
       const double rc = std::hypot(k.handle_centre[0], k.handle_centre[1]);
       EXPECT_GT(rc, p.body_radius * (1 + p.taper * k.handle_centre[2] / p.height));
       EXPECT_GT(k.handle_opening, 2.0 * tree.tree->branch_radius + 0.004);
+      // In the collision pieces (what the physics collides with) the loop leaves a clear
+      // vertical gap of >= 30 mm for the thickest branch (5 mm radius) plus both shapes'
+      // 1 mm collision margins, near the handle's centre.
+      if (inst.split != Split::kExtra) {
+        const HandleGap gap = handle_gap(inst.physics, k.handle_centre[2], 0.005 + 0.002);
+        ASSERT_TRUE(gap.found);
+        EXPECT_GE(gap.height, 0.030);
+        EXPECT_NEAR(gap.z, k.handle_centre[2], 0.01);
+        EXPECT_LT(std::fabs(gap.x - k.handle_centre[0]), 0.015);
+      }
       EXPECT_NEAR(k.rim_centre[2], m.max_corner()[2], 1e-4);
     }
     if (inst.pencil) {
@@ -207,6 +217,9 @@ TEST(ObjectCatalog, KeyFramesSitOnTheirParts) {
     }
     if (inst.tree) {
       const TreeKeyFrames& k = *inst.tree;
+      // A real mug tree's branch: 8 - 10 mm thick.
+      EXPECT_GE(k.branch_radius, 0.004);
+      EXPECT_LE(k.branch_radius, 0.005);
       EXPECT_EQ(nearest_part(k.branch_tip).second, kPartTreeBranch);
       EXPECT_GT(k.branch_tip[2], k.branch_root[2]);
       EXPECT_NEAR(dist(k.branch_direction, {0, 0, 0}), 1.0, 1e-12);
