@@ -1,5 +1,7 @@
 #include "core/policy_weights.h"
 
+#include "kernels/half_float.h"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -208,7 +210,9 @@ PolicyWeights PolicyWeights::load(const std::string& path, const PolicyConfig& c
   w.allocate(specs);
   std::size_t offset = 0;
   for (const auto& s : specs) {
-    const TensorInfo& t = file.expect(s.name, Dtype::kF32, s.shape);
+    const TensorInfo* found = file.find(s.name);
+    const TensorInfo& t = file.expect(
+        s.name, found && found->dtype == Dtype::kF16 ? Dtype::kF16 : Dtype::kF32, s.shape);
     const std::size_t n = numel(s.shape);
     float* dst = w.place(s, offset);
     file.to_f32(t, std::span<float>(dst, n));
@@ -291,7 +295,8 @@ std::span<const float> PolicyWeights::tensor(std::string_view name) const {
 void write_policy_weights(const std::string& path, const PolicyConfig& config,
                           const MinMaxNormalizer& actions,
                           const std::map<std::string, std::vector<float>>& tensors,
-                          const std::map<std::string, std::string, std::less<>>& extra_metadata) {
+                          const std::map<std::string, std::string, std::less<>>& extra_metadata,
+                          bool half) {
   config.validate();
   if (actions.dim() != static_cast<std::size_t>(config.action_dim())) {
     throw InitError("policy weights '" + path + "': normaliser has " +
@@ -301,6 +306,8 @@ void write_policy_weights(const std::string& path, const PolicyConfig& config,
   const auto specs = policy_tensor_specs(config);
   std::vector<TensorToWrite> out;
   out.reserve(specs.size());
+  std::vector<std::vector<std::uint16_t>> halves;  // F16 copies (kept alive until written)
+  halves.reserve(specs.size());
   for (const auto& s : specs) {
     auto it = tensors.find(s.name);
     if (it == tensors.end()) {
@@ -312,8 +319,21 @@ void write_policy_weights(const std::string& path, const PolicyConfig& config,
                       describe_tensor_type(Dtype::kF32, s.shape) + " needs " +
                       std::to_string(numel(s.shape)));
     }
-    out.push_back(
-        {s.name, Dtype::kF32, s.shape, std::as_bytes(std::span<const float>(it->second))});
+    if (half) {
+      for (std::size_t i = 0; i < it->second.size(); ++i) {
+        if (!(std::fabs(it->second[i]) <= 65504.0f)) {
+          throw InitError("policy weights '" + path + "': tensor \"" + s.name + "\": element " +
+                          std::to_string(i) + " does not fit F16");
+        }
+      }
+      halves.emplace_back(it->second.size());
+      kernels::f32_to_f16(it->second.data(), halves.back().data(), it->second.size());
+      out.push_back({s.name, Dtype::kF16, s.shape,
+                     std::as_bytes(std::span<const std::uint16_t>(halves.back()))});
+    } else {
+      out.push_back(
+          {s.name, Dtype::kF32, s.shape, std::as_bytes(std::span<const float>(it->second))});
+    }
   }
   if (tensors.size() != specs.size()) {
     for (const auto& [name, v] : tensors) {

@@ -9,7 +9,8 @@
 //                 (when channels change), down_modules.i.2.conv.* (Downsample1d), mid_modules.*,
 //                 up_modules.i.2.conv.* (Upsample1d, ConvTranspose1d), final_conv.0.block.*,
 //                 final_conv.1.*
-// All tensors F32. Metadata (string -> string):
+// Tensors F32, or F16 for bundled files (converted to F32 at load; other dtypes are errors).
+// Metadata (string -> string):
 //   gendp.format                     "gendp-policy-1"
 //   gendp.policy.*                   PolicyConfig::architecture_metadata()
 //   gendp.normalizer.action.min/max  comma-separated %.9g floats (exact round trip), action_dim
@@ -83,9 +84,11 @@ class PolicyWeights {
 // floats). InitError naming the tensor if one is missing, extra or the wrong size.
 // `extra_metadata` (keys outside "gendp.policy." and "gendp.normalizer.") travels along
 // unread by the loader, e.g. the task config that made the policy ("gendp.task_config").
+// half = true stores every tensor as F16 (round to nearest even): half the size, for bundled
+// policies; InitError if a value does not fit F16's range.
 void write_policy_weights(
     const std::string& path, const PolicyConfig& config, const MinMaxNormalizer& actions,
     const std::map<std::string, std::vector<float>>& tensors,
-    const std::map<std::string, std::string, std::less<>>& extra_metadata = {});
+    const std::map<std::string, std::string, std::less<>>& extra_metadata = {}, bool half = false);
 
 }  // namespace gendp

@@ -14,6 +14,7 @@
 
 #include "core/init_error.h"
 #include "core/safetensors.h"
+#include "kernels/half_float.h"
 #include "platform/thread_pool.h"
 #include "tests/support/alloc_counter.h"
 #include "tests/support/policy_test_data.h"
@@ -216,15 +217,31 @@ TEST_F(PolicyFile, WrongDtypeIsNamed) {
   const auto p = write_edited("dtype.safetensors", [this](auto& list, auto&) {
     for (auto& t : list) {
       if (t.name == "model.final_conv.1.bias") {
-        half_.assign(t.bytes.size() / 4, 0x3c00);  // F16 ones, same element count
-        t.dtype = Dtype::kF16;
+        half_.assign(t.bytes.size() / 4, 0x3f80);  // BF16 ones, same element count
+        t.dtype = Dtype::kBF16;
         t.bytes = std::as_bytes(std::span<const std::uint16_t>(half_));
       }
     }
   });
   const std::string msg = load_error(p);
   EXPECT_NE(msg.find("model.final_conv.1.bias"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("F16"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("BF16"), std::string::npos) << msg;
+}
+
+// Bundled policies may be F16: every tensor loads as its F16 rounding.
+TEST_F(PolicyFile, HalfPrecisionFileLoadsAsRoundedWeights) {
+  const std::string p = path("half.safetensors");
+  const auto tensors = test::random_policy_tensors(config_, 3);
+  write_policy_weights(p, config_, test::test_action_normalizer(config_), tensors, {}, true);
+  const PolicyWeights w = PolicyWeights::load(p, config_);
+  for (const auto& [name, v] : tensors) {
+    const auto got = w.tensor(name);
+    ASSERT_EQ(got.size(), v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const float want = kernels::f16_to_f32_scalar(kernels::f32_to_f16_scalar(v[i]));
+      ASSERT_EQ(got[i], want) << name << " " << i;
+    }
+  }
 }
 
 TEST_F(PolicyFile, MetadataThatDisagreesWithTheConfigIsNamed) {
