@@ -33,6 +33,16 @@ file(GLOB DDS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/*_t
 if(DDS_TEST_SOURCES)
   add_executable(dds_tests ${DDS_TEST_SOURCES})
   target_link_libraries(dds_tests PRIVATE gendp_dds GTest::gtest_main)
+  if(GENDP_WITH_BULLET)  # twin-driven tests: recording, deploy as its own process
+    target_link_libraries(dds_tests PRIVATE gendp_dds_twin gendp_tool_support)
+    target_compile_definitions(dds_tests PRIVATE GENDP_DDS_TESTS_TWIN=1
+                                                 GENDP_BIN="$<TARGET_FILE:gendp>")
+    add_dependencies(dds_tests gendp)
+  endif()
+  if(GENDP_WITH_TORCH)  # the recorded file through the training loader
+    target_link_libraries(dds_tests PRIVATE gendp_train)
+    target_compile_definitions(dds_tests PRIVATE GENDP_DDS_TESTS_TRAIN=1)
+  endif()
   gtest_discover_tests(dds_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS dds)
 endif()
 
@@ -54,6 +64,9 @@ if(GENDP_BENCH)
     endif()
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
   endforeach()
+  if(TARGET dds_latency_bench)  # DDS loopback latency: the policy node and its transport
+    target_link_libraries(dds_latency_bench PRIVATE gendp_dds)
+  endif()
   # tests/bench/train/: training throughput with the commands' own task-config setup.
   if(GENDP_WITH_TORCH AND GENDP_WITH_BULLET)
     file(GLOB TRAIN_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/train/*_bench.cpp)

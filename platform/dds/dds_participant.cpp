@@ -11,6 +11,9 @@ std::string loopback_config_xml() {
          "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
          "<MaxAutoParticipantIndex>50</MaxAutoParticipantIndex>"
          "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+         // Camera frames are ~1 MB: a larger receive buffer (up to the kernel's limit) keeps
+         // best-effort frames from being lost in bursts of 16 images per instant.
+         "<Internal><SocketReceiveBufferSize min=\"default\" max=\"8MB\"/></Internal>"
          "</Domain></CycloneDDS>";
 }
 

@@ -35,6 +35,14 @@ PolicyNode::PolicyNode(const DdsParticipant& participant, const PolicyNodeConfig
   if (config_.views.empty()) throw InitError("deploy: no camera views configured");
   if (config_.height <= 0 || config_.width <= 0) throw InitError("deploy: image size must be > 0");
   if (config_.replan_every <= 0) config_.replan_every = model.config().n_action_steps;
+  if (config_.model_positions <= 0) config_.model_positions = config_.joint_dof;
+  if (config_.model_positions > config_.joint_dof) {
+    throw InitError("deploy: the robot description needs " +
+                    std::to_string(config_.model_positions) +
+                    " joint positions, rt/joint_states "
+                    "is configured with " +
+                    std::to_string(config_.joint_dof));
+  }
   auto open_image = [](Stream& s, const DdsParticipant& p, const std::string& topic, int h, int w,
                        const char* encoding) {
     s.image = std::make_unique<DdsReader<ImageMsg>>(p, topic, image_qos());
@@ -70,7 +78,7 @@ PolicyNode::PolicyNode(const DdsParticipant& participant, const PolicyNodeConfig
   joints_->q.resize(static_cast<std::size_t>(config_.joint_dof));
   required_.push_back(joints_.get());
   stamps_.resize(required_.size());
-  q_.resize(static_cast<std::size_t>(config_.joint_dof));
+  q_.resize(static_cast<std::size_t>(config_.model_positions));
   obs_.resize(views_.size());
   const PolicyConfig& pc = model.config();
   history_.assign(static_cast<std::size_t>(pc.n_obs_steps),
@@ -140,6 +148,9 @@ int PolicyNode::poll() {
 }
 
 NodeStep PolicyNode::step(double wall_now) {
+  // Until every view's calibration arrived no instant is decided (a late camera_info must not
+  // turn the first instants into skipped ones: the twin waits for their chunks).
+  if (!cameras_ready()) return NodeStep::kWaiting;
   double newest = -1e300;
   for (std::size_t i = 0; i < required_.size(); ++i) {
     stamps_[i] = required_[i]->stamp;
@@ -197,7 +208,7 @@ NodeStep PolicyNode::run_step(double instant) {
     }
     o.camera = &*view.camera;
   }
-  q_ = joints_->q;
+  std::copy(joints_->q.begin(), joints_->q.begin() + config_.model_positions, q_.begin());
   const auto t0 = clock::now();
   const StepStatus fs = pipeline_.step(obs_, q_);
   const auto t1 = clock::now();

@@ -5,7 +5,8 @@
 // takes the views of one instant; runs the observation pipeline and, every replan_every used
 // instants, the static policy step; publishes action chunks.
 //
-// Instants: an instant is the newest stamp seen on the required streams. It is evaluated when
+// Instants: none is decided before every view's camera info and pose arrived (kWaiting). An
+// instant is the newest stamp seen on the required streams. It is evaluated when
 // every stream has reached it (within max_skew_s) or, incomplete, when a newer instant appears
 // or grace_s of wall time passed; check_views (view_sync.h) then decides, with "now" = the
 // instant: views further apart than max_skew_s or older than max_age_s are not used, the step
@@ -35,8 +36,9 @@ namespace gendp::dds {
 struct PolicyNodeConfig {
   std::vector<std::string> views;  // the field config's views, in its order
   int height = 0, width = 0;
-  bool labels = false;  // subscribe the twin's part / instance label images
-  int joint_dof = 8;    // joint-state positions the pipeline's robot set reads
+  bool labels = false;      // subscribe the twin's part / instance label images
+  int joint_dof = 9;        // positions on rt/joint_states (a Franka: 7 arm joints, 2 fingers)
+  int model_positions = 0;  // the first ones the pipeline's robot set reads (0: joint_dof)
   ViewSyncConfig sync;
   double grace_s = 0.05;
   int replan_every = 0;  // 0: the policy's n_action_steps

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -15,11 +16,11 @@
 
 #include "core/init_error.h"
 #include "core/robot_model.h"
-#include "core/safetensors.h"
 #include "platform/dds/dds_participant.h"
 #include "platform/dds/message_validation.h"
 #include "platform/dds/policy_node.h"
 #include "platform/thread_pool.h"
+#include "support/policy_bundle.h"
 #include "support/task_config.h"
 
 namespace gendp::tools {
@@ -32,7 +33,7 @@ struct DeployArgs {
   bool loopback = false;
   double seconds = 0.0, max_skew_ms = 20.0, max_age_ms = 250.0, wait_s = 30.0;
   std::uint64_t seed = 0;
-  int threads = 1;
+  int threads = 0, joint_states = 0;
 };
 
 volatile std::sig_atomic_t g_deploy_stop = 0;  // set by SIGINT only (async-signal-safe)
@@ -44,21 +45,34 @@ double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-TaskConfig task_from(const DeployArgs& a) {
-  if (!a.config.empty()) return load_task_config(a.config, a.overrides);
-  const SafetensorsFile f = SafetensorsFile::read(a.policy);
-  const auto it = f.metadata().find(kTaskConfigMetadataKey);
-  if (it == f.metadata().end()) {
-    throw InitError("--policy '" + a.policy + "': no '" + kTaskConfigMetadataKey +
-                    "' in its metadata (not written by gendp train): pass --config");
-  }
-  return task_config_from_text(it->second, a.policy + " [" + kTaskConfigMetadataKey + "]");
+// The policy and its task config: the file's own (gendp train's metadata, through the shared
+// loader) or --config's.
+PolicyBundle bundle_from(const DeployArgs& a) {
+  if (a.config.empty()) return load_policy_bundle(a.policy, a.threads);
+  PolicyBundle b;
+  b.path = a.policy;
+  b.task = load_task_config(a.config, a.overrides);
+  if (a.threads > 0) b.task.policy.threads = a.threads;
+  b.model = PolicyModel::load(a.policy, b.task.policy);
+  return b;
+}
+
+// Positions a driver publishes on rt/joint_states for this description: its positions plus
+// the mimic-driven joints (a Franka: 7 arm joints, both fingers).
+int published_joints(const RobotModel& m) {
+  int n = m.num_positions();
+  for (int l = 1; l < m.num_links(); ++l) n += m.link_joint(l).mimic ? 1 : 0;
+  return n;
 }
 
 void run_deploy(const DeployArgs& a) {
-  TaskConfig task = task_from(a);
+  if (a.config.empty() && !a.overrides.empty()) {
+    throw InitError("gendp deploy: --set needs --config (the policy file's config is used as is)");
+  }
+  PolicyBundle bundle = bundle_from(a);
+  TaskConfig& task = bundle.task;
   if (task.policy.arms != 1) throw InitError("gendp deploy: only one arm is supported so far");
-  const auto model = PolicyModel::load(a.policy, task.policy);
+  const PolicyModel& model = *bundle.model;
   std::unique_ptr<dds::DdsDomain> domain;
   if (a.loopback) domain = std::make_unique<dds::DdsDomain>(a.domain, dds::loopback_config_xml());
   dds::DdsParticipant participant(a.domain);
@@ -88,8 +102,8 @@ void run_deploy(const DeployArgs& a) {
   const RobotSet robots(std::vector<ArmPlacement>{{"arm0", robot, *base}});
   BackboneInstance backbone = task.make_backbone();
   ObservationPipeline pipeline(task.field.pipeline, robots, backbone.backbone.get(), task.refs);
-  PolicyData data(*model);
-  ThreadPool pool(a.threads);
+  PolicyData data(model);
+  ThreadPool pool(std::max(1, task.policy.threads));
 
   const SemanticFieldConfig& fc = task.field.pipeline.field;
   dds::PolicyNodeConfig nc;
@@ -97,13 +111,15 @@ void run_deploy(const DeployArgs& a) {
   nc.height = fc.image_height;
   nc.width = fc.image_width;
   nc.labels = task.backbone && task.backbone->kind == "twin-parts";
-  nc.joint_dof = robots.num_positions();
+  nc.model_positions = robots.num_positions();
+  nc.joint_dof = a.joint_states > 0 ? a.joint_states : published_joints(*robot);
   nc.sync = {1e-3 * a.max_skew_ms, 1e-3 * a.max_age_ms};
   nc.seed = a.seed;
-  dds::PolicyNode node(participant, nc, pipeline, *model, data, pool);
+  dds::PolicyNode node(participant, nc, pipeline, model, data, pool);
   std::printf("deploy: %s (%s, backbone %s) on DDS domain %u, %zu views; waiting for cameras\n",
               a.policy.c_str(), task.task.c_str(), task.backbone_label().c_str(), a.domain,
               nc.views.size());
+  std::fflush(stdout);
   auto previous = std::signal(SIGINT, on_deploy_sigint);
   const double t0 = now_s();
   std::int64_t last_report = 0;
@@ -114,6 +130,7 @@ void run_deploy(const DeployArgs& a) {
       last_report = node.policy_steps();
       std::printf("deploy: %s; last field %.1f ms, policy %.1f ms\n", node.report().c_str(),
                   node.last_field_ms(), node.last_policy_ms());
+      std::fflush(stdout);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
@@ -138,7 +155,10 @@ void register_deploy_command(CLI::App& app) {
   cmd->add_option("--max-age-ms", args->max_age_ms, "views older than this are not used");
   cmd->add_option("--wait", args->wait_s, "seconds to wait for the robot base pose");
   cmd->add_option("--seed", args->seed, "noise seed of the first policy step");
-  cmd->add_option("--threads", args->threads, "policy / pipeline threads");
+  cmd->add_option("--threads", args->threads,
+                  "policy / pipeline threads (default: the config's policy.threads)");
+  cmd->add_option("--joint-states", args->joint_states,
+                  "positions on rt/joint_states (default: the URDF's joints incl. mimic ones)");
   cmd->callback([args] { run_deploy(*args); });
 }
 

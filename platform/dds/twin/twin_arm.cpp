@@ -5,12 +5,19 @@ namespace gendp::dds {
 ArmState TwinArm::state() {
   sim::RobotBody& robot = task_.robot();
   ArmState s;
+  // The arm's joints then every finger joint, as a Franka driver's joint_states lists them
+  // ("panda_joint1".."panda_joint7", "panda_finger_joint1", "panda_finger_joint2").
   s.joint_names = robot.arm_joint_names();
-  s.joint_names.push_back("gripper_width");
+  const std::string& first = s.joint_names.front();
+  const std::string prefix = first.substr(0, first.rfind('_') + 1);
+  for (int f = 0; f < robot.num_finger_joints(); ++f)
+    s.joint_names.push_back(prefix + "finger_joint" + std::to_string(f + 1));
   s.position = robot.arm_positions();
-  s.position.push_back(robot.gripper_width());
+  const auto fq = robot.finger_positions();
+  s.position.insert(s.position.end(), fq.begin(), fq.end());
   s.velocity = robot.arm_velocities();
-  s.velocity.push_back(0.0);
+  const auto fv = robot.finger_velocities();
+  s.velocity.insert(s.velocity.end(), fv.begin(), fv.end());
   const Eigen::Isometry3d tcp = task_.controller().tcp_pose();
   const Eigen::Quaterniond q(tcp.linear());
   ArmTarget ee;
