@@ -10,6 +10,9 @@
 // next one without a syscall, and only then sleep on a condition variable; the caller spins
 // the same way for the workers' chunks. Between control steps (100 ms apart) the workers
 // sleep. spin_us = 0 gives the plain blocking pool (for machines shared with other loads).
+// The default 2 ms outlasts the serial stretches between a step's parallel regions: measured
+// on the 2-core dev VM (cpu preset, DDIM-16, 2 threads, 1000 steps), p99 / p50 was 1.47 with
+// 200 us (workers fell asleep mid-step) and 1.10 with 2 ms.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -24,7 +27,7 @@ namespace gendp {
 class ThreadPool final : public Executor {
  public:
   // threads >= 1 (the caller counts as one), spin_us >= 0; InitError otherwise.
-  explicit ThreadPool(int threads, int spin_us = 200);
+  explicit ThreadPool(int threads, int spin_us = 2000);
   ~ThreadPool() override;
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;

@@ -24,9 +24,10 @@ declare -A DEMOS=([hang_mug]=200 [insert_pencil]=100)   # spec §7 / Table 1
 
 stamp() { date -u +%FT%TZ; }
 timed() {  # timed <label> <command...>: runs it and appends the wall time to the stage log
-  local t0=$SECONDS
+  local label=$1 t0=$SECONDS
+  shift
   "$@"
-  echo "$(stamp) $1 ${*:2:3} ... $((SECONDS - t0)) s" >> results/eval/stage_times.log
+  echo "$(stamp) $label: ${*:2} ... $((SECONDS - t0)) s" >> results/eval/stage_times.log
 }
 mkdir -p results/eval data runs
 
