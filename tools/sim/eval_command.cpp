@@ -143,6 +143,8 @@ void run_eval(const EvalArgs& a) {
       fs::create_directories(fs::path(a.out) / "videos");
       video = (fs::path(a.out) / "videos" / ("episode_" + std::to_string(seed) + ".mp4")).string();
       write_video(video, ep.video, ep.video_height, ep.video_width, 10.0);
+      write_contact_sheet(video.substr(0, video.size() - 4) + "_sheet.png", ep.video,
+                          ep.video_height, ep.video_width);
     }
     if (runs == 1 && !ep.first_field.empty()) {
       std::vector<PictureView> pics;
