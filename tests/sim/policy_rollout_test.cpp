@@ -26,18 +26,7 @@ ObservationPipelineConfig xyz_pipeline() {
 }
 
 PolicyConfig tiny_policy(int in_channels) {
-  PolicyConfig c;
-  c.encoder.num_points = 1000;
-  c.encoder.in_channels = in_channels;
-  c.encoder.sa1 = {32, 0.04f, 8, {16, 16}};
-  c.encoder.sa2 = {8, 0.08f, 8, {16, 32}};
-  c.encoder.sa3_mlp = {32, 32};
-  c.encoder.head_hidden = 32;
-  c.encoder.out_dim = 16;
-  c.unet.down_dims = {32, 64};
-  c.unet.n_groups = 4;
-  c.unet.step_embed_dim = 32;
-  c.diffusion.sampler = SamplerKind::kDdim;
+  PolicyConfig c = test::tiny_policy_config(1000, in_channels, 32, 0.04f);
   c.diffusion.num_inference_steps = 4;
   return c;
 }

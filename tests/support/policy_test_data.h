@@ -35,6 +35,27 @@ inline std::map<std::string, std::vector<float>> random_policy_tensors(const Pol
   return out;
 }
 
+// A policy small enough for tests that train it or roll it out: PointNet++ with SA1
+// `sa1_points` centroids of radius `radius` (SA2 8 of 2 x radius), a 2-level U-Net (32, 64),
+// DDIM-8.
+inline PolicyConfig tiny_policy_config(int num_points, int in_channels, int sa1_points,
+                                       float radius) {
+  PolicyConfig c;
+  c.encoder.num_points = num_points;
+  c.encoder.in_channels = in_channels;
+  c.encoder.sa1 = {sa1_points, radius, 8, {16, 16}};
+  c.encoder.sa2 = {8, 2 * radius, 8, {16, 32}};
+  c.encoder.sa3_mlp = {32, 32};
+  c.encoder.head_hidden = 32;
+  c.encoder.out_dim = 16;
+  c.unet.down_dims = {32, 64};
+  c.unet.n_groups = 4;
+  c.unet.step_embed_dim = 32;
+  c.diffusion.sampler = SamplerKind::kDdim;
+  c.diffusion.num_inference_steps = 8;
+  return c;
+}
+
 inline MinMaxNormalizer test_action_normalizer(const PolicyConfig& c) {
   std::vector<float> lo, hi;
   for (int d = 0; d < c.action_dim(); ++d) {

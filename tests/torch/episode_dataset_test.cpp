@@ -13,6 +13,7 @@
 #include "core/init_error.h"
 #include "core/rotation_repr.h"
 #include "tests/support/field_frame.h"
+#include "tests/support/policy_test_data.h"
 #include "tests/support/robot_test_assets.h"
 #include "train/policy_trainer.h"
 
@@ -180,17 +181,7 @@ TEST(EpisodeDataset, TinyEpisodeFilesTrainAndLossHalves) {
   ASSERT_EQ(train_eps.size(), 4u);
   ASSERT_EQ(val_eps.size(), 1u);
 
-  PolicyConfig c;
-  c.encoder.num_points = 400;
-  c.encoder.in_channels = 5;  // xyz + 2 semantic channels
-  c.encoder.sa1 = {32, 0.1f, 8, {16, 16}};
-  c.encoder.sa2 = {8, 0.2f, 8, {16, 32}};
-  c.encoder.sa3_mlp = {32, 32};
-  c.encoder.head_hidden = 32;
-  c.encoder.out_dim = 16;
-  c.unet.down_dims = {32, 64};
-  c.unet.n_groups = 4;
-  c.unet.step_embed_dim = 32;
+  const PolicyConfig c = test::tiny_policy_config(400, 5, 32, 0.1f);  // xyz + 2 semantic
   TrainConfig t;
   t.steps = 300;
   t.batch_size = 16;

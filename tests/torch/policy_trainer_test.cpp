@@ -15,6 +15,7 @@
 #include "core/policy.h"
 #include "core/safetensors.h"
 #include "kernels/philox.h"
+#include "tests/support/policy_test_data.h"
 #include "train/policy_export.h"
 #include "train/torch_view.h"
 
@@ -24,20 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 
 PolicyConfig tiny_policy() {
-  PolicyConfig c;
-  c.encoder.num_points = 64;
-  c.encoder.in_channels = 4;
-  c.encoder.sa1 = {16, 0.15f, 8, {16, 16}};
-  c.encoder.sa2 = {8, 0.3f, 8, {16, 32}};
-  c.encoder.sa3_mlp = {32, 32};
-  c.encoder.head_hidden = 32;
-  c.encoder.out_dim = 16;
-  c.unet.down_dims = {32, 64};
-  c.unet.n_groups = 4;
-  c.unet.step_embed_dim = 32;
-  c.diffusion.sampler = SamplerKind::kDdim;
-  c.diffusion.num_inference_steps = 8;
-  return c;
+  return test::tiny_policy_config(64, 4, 16, 0.15f);
 }
 
 // An object (a blob of 48 points, semantic channel 1 on half of it) at a per-episode place;
