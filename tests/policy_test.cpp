@@ -39,18 +39,7 @@ std::string init_error_of(const std::function<void()>& fn) {
 
 // A small config so the runtime tests are quick; same structure as the presets.
 PolicyConfig small_config() {
-  PolicyConfig c = PolicyConfig::cpu();
-  c.encoder.num_points = 300;
-  c.encoder.sa1 = {64, 0.05f, 8, {16, 32}};
-  c.encoder.sa2 = {16, 0.1f, 8, {32, 32}};
-  c.encoder.sa3_mlp = {64, 64};
-  c.encoder.head_hidden = 64;
-  c.encoder.out_dim = 32;
-  c.unet.down_dims = {32, 64};
-  c.unet.step_embed_dim = 16;
-  c.diffusion.sampler = SamplerKind::kDdim;
-  c.diffusion.num_inference_steps = 4;
-  return c;
+  return test::small_policy_config();
 }
 
 TEST(PolicyConfig, PresetsValidate) {

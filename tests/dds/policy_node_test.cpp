@@ -22,18 +22,8 @@ namespace {
 using test::steady_seconds;
 
 PolicyConfig tiny_policy() {
-  PolicyConfig c = PolicyConfig::cpu();
+  PolicyConfig c = gendp::test::small_policy_config();
   c.encoder.in_channels = 3;  // xyz only (no semantics: no backbone needed)
-  c.encoder.num_points = 300;
-  c.encoder.sa1 = {64, 0.05f, 8, {16, 32}};
-  c.encoder.sa2 = {16, 0.1f, 8, {32, 32}};
-  c.encoder.sa3_mlp = {64, 64};
-  c.encoder.head_hidden = 64;
-  c.encoder.out_dim = 32;
-  c.unet.down_dims = {32, 64};
-  c.unet.step_embed_dim = 16;
-  c.diffusion.sampler = SamplerKind::kDdim;
-  c.diffusion.num_inference_steps = 4;
   return c;
 }
 

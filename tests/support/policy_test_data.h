@@ -56,6 +56,22 @@ inline PolicyConfig tiny_policy_config(int num_points, int in_channels, int sa1_
   return c;
 }
 
+// The runtime tests' small config: the cpu preset's structure with small sizes (N 300).
+inline PolicyConfig small_policy_config() {
+  PolicyConfig c = PolicyConfig::cpu();
+  c.encoder.num_points = 300;
+  c.encoder.sa1 = {64, 0.05f, 8, {16, 32}};
+  c.encoder.sa2 = {16, 0.1f, 8, {32, 32}};
+  c.encoder.sa3_mlp = {64, 64};
+  c.encoder.head_hidden = 64;
+  c.encoder.out_dim = 32;
+  c.unet.down_dims = {32, 64};
+  c.unet.step_embed_dim = 16;
+  c.diffusion.sampler = SamplerKind::kDdim;
+  c.diffusion.num_inference_steps = 4;
+  return c;
+}
+
 inline MinMaxNormalizer test_action_normalizer(const PolicyConfig& c) {
   std::vector<float> lo, hi;
   for (int d = 0; d < c.action_dim(); ++d) {
