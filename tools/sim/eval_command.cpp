@@ -116,23 +116,17 @@ void run_eval(const EvalArgs& a) {
     const auto& t = ep.times;
     for (std::size_t k = 0; k < t.field.size(); ++k)
       fields_ms.push_back(t.features[k] + t.field[k]);
+    std::vector<double> ep_policy;  // encoder + denoising per chunk of this episode
     for (std::size_t k = 0; k < t.denoise.size(); ++k)
-      policy_ms.push_back(t.encoder[k] + t.denoise[k]);
+      ep_policy.push_back(t.encoder[k] + t.denoise[k]);
+    policy_ms.insert(policy_ms.end(), ep_policy.begin(), ep_policy.end());
     all.features.insert(all.features.end(), t.features.begin(), t.features.end());
     all.field.insert(all.field.end(), t.field.begin(), t.field.end());
     all.encoder.insert(all.encoder.end(), t.encoder.begin(), t.encoder.end());
     all.denoise.insert(all.denoise.end(), t.denoise.begin(), t.denoise.end());
     std::printf("  seed %llu  %-18s %s  %3d steps  %2d chunks  policy p50 %.1f ms%s%s\n",
                 static_cast<unsigned long long>(seed), ep.instance.c_str(),
-                ep.success ? "success" : "FAILURE", ep.steps, ep.chunks,
-                percentile(
-                    [&] {
-                      std::vector<double> v;
-                      for (std::size_t k = 0; k < t.denoise.size(); ++k)
-                        v.push_back(t.encoder[k] + t.denoise[k]);
-                      return v;
-                    }(),
-                    0.5),
+                ep.success ? "success" : "FAILURE", ep.steps, ep.chunks, percentile(ep_policy, 0.5),
                 ep.failed_steps ? "  failed steps: " : "",
                 ep.failed_steps
                     ? (std::to_string(ep.failed_steps) + " (" + ep.first_error + ")").c_str()
