@@ -28,6 +28,9 @@ policy:
     head_hidden: 256
     out_dim: 128
     ball_query_padding: repeat_first
+    # xyz x 20 before the MLPs (deviation from spec §4, which uses metres): in metres the
+    # encoder's output hardly varied between scenes and the trained policy ignored them.
+    xyz_scale: 20
   unet:
     down_dims: [64, 128, 256]
     kernel_size: 5

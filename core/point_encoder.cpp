@@ -16,12 +16,12 @@ namespace {
 namespace k = kernels;
 
 // Gathers `m × s` grouped columns (column g·s + j = neighbour j of centroid g):
-// rows 0-2 neighbour xyz minus centroid xyz, rows 3.. the neighbour's `f` features
+// rows 0-2 (neighbour xyz minus centroid xyz) · scale, rows 3.. the neighbour's `f` features
 // (feature row r of point i at feat[r·n + i]). A -1 index (PyTorch3D padding) reads xyz 0 and
 // the features of point n - 1.
 void group(const float* px, const float* py, const float* pz, std::int64_t n, const float* feat,
            int f, const float* cx, const float* cy, const float* cz, std::int64_t m,
-           const std::int32_t* gidx, int s, float* out) {
+           const std::int32_t* gidx, int s, float scale, float* out) {
   const std::size_t cols = static_cast<std::size_t>(m) * static_cast<std::size_t>(s);
   const float* src[3] = {px, py, pz};
   const float* cen[3] = {cx, cy, cz};
@@ -33,7 +33,7 @@ void group(const float* px, const float* py, const float* pz, std::int64_t n, co
       float* dst = row + g * s;
       for (int j = 0; j < s; ++j) {
         const std::int32_t i = idx[j];
-        dst[j] = (i >= 0 ? src[c][i] : 0.0f) - centre;
+        dst[j] = ((i >= 0 ? src[c][i] : 0.0f) - centre) * scale;
       }
     }
   }
@@ -193,7 +193,7 @@ void PointEncoder::encode(const float* field, const FrameBuffers& b, float* out)
   k::ball_query({c.sa1.radius, c.sa1.nsample, c.padding}, k::PointsView{fx, fy, fz, n}, c1,
                 b.group_idx1, nullptr);
   group(fx, fy, fz, n, field + 3 * n, c.in_channels - 3, c1.x, c1.y, c1.z, m1, b.group_idx1,
-        c.sa1.nsample, b.grouped);
+        c.sa1.nsample, c.xyz_scale, b.grouped);
   const Level& l1 = levels_[0];
   const std::size_t cols1 = static_cast<std::size_t>(m1) * static_cast<std::size_t>(l1.samples);
   k::group_max(static_cast<std::size_t>(l1.mlp.back().out), static_cast<std::size_t>(m1),
@@ -210,7 +210,7 @@ void PointEncoder::encode(const float* field, const FrameBuffers& b, float* out)
   const k::PointsView c2{b.xyz2, b.xyz2 + m2, b.xyz2 + 2 * m2, m2};
   k::ball_query({c.sa2.radius, c.sa2.nsample, c.padding}, c1, c2, b.group_idx2, nullptr);
   group(c1.x, c1.y, c1.z, m1, b.points1, l1.mlp.back().out, c2.x, c2.y, c2.z, m2, b.group_idx2,
-        c.sa2.nsample, b.grouped);
+        c.sa2.nsample, c.xyz_scale, b.grouped);
   const Level& l2 = levels_[1];
   const std::size_t cols2 = static_cast<std::size_t>(m2) * static_cast<std::size_t>(l2.samples);
   k::group_max(static_cast<std::size_t>(l2.mlp.back().out), static_cast<std::size_t>(m2),
@@ -219,7 +219,7 @@ void PointEncoder::encode(const float* field, const FrameBuffers& b, float* out)
   // SA3: group-all over SA2's centroids with absolute xyz.
   const std::size_t f2 = static_cast<std::size_t>(l2.mlp.back().out);
   const std::size_t cols3 = static_cast<std::size_t>(m2);
-  std::copy(b.xyz2, b.xyz2 + 3 * cols3, b.grouped);
+  for (std::size_t i = 0; i < 3 * cols3; ++i) b.grouped[i] = b.xyz2[i] * c.xyz_scale;
   std::copy(b.points2, b.points2 + f2 * cols3, b.grouped + 3 * cols3);
   const Level& l3 = levels_[2];
   k::group_max(static_cast<std::size_t>(l3.mlp.back().out), 1, cols3, run_mlp(l3, cols3, b),

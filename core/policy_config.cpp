@@ -72,6 +72,9 @@ void PolicyConfig::validate() const {
   require_layers(e.sa3_mlp, "encoder.sa3_mlp");
   require_positive(e.head_hidden, "encoder.head_hidden");
   require_positive(e.out_dim, "encoder.out_dim");
+  if (!(e.xyz_scale > 0) || !std::isfinite(e.xyz_scale)) {
+    bad("encoder.xyz_scale = " + float_text(e.xyz_scale) + " must be finite and > 0");
+  }
 
   const UnetConfig& u = unet;
   if (u.down_dims.empty()) bad("unet.down_dims must list at least one level");
@@ -133,6 +136,8 @@ std::map<std::string, std::string> PolicyConfig::architecture_metadata() const {
   m[p + "encoder.head_hidden"] = std::to_string(encoder.head_hidden);
   m[p + "encoder.out_dim"] = std::to_string(encoder.out_dim);
   m[p + "encoder.padding"] = padding_name(encoder.padding);
+  // Only when not 1, so files written before the option load unchanged.
+  if (encoder.xyz_scale != 1.0f) m[p + "encoder.xyz_scale"] = float_text(encoder.xyz_scale);
   m[p + "unet.down_dims"] = join(unet.down_dims);
   m[p + "unet.kernel_size"] = std::to_string(unet.kernel_size);
   m[p + "unet.n_groups"] = std::to_string(unet.n_groups);
@@ -163,6 +168,7 @@ PolicyConfig PolicyConfig::cpu() {
   c.encoder.sa3_mlp = {128, 256, 256};
   c.encoder.head_hidden = 256;
   c.encoder.out_dim = 128;
+  c.encoder.xyz_scale = 20;  // see PointEncoderConfig::xyz_scale
   c.unet.down_dims = {64, 128, 256};
   c.unet.kernel_size = 5;
   c.unet.n_groups = 8;

@@ -29,6 +29,12 @@ struct PointEncoderConfig {
   int head_hidden = 512;                     // fc1 out
   int out_dim = 256;                         // fc2 out: features per frame
   kernels::BallQueryPadding padding = kernels::BallQueryPadding::kRepeatFirst;
+  // Multiplies every xyz the MLPs read (SA1/SA2 neighbour-minus-centroid, SA3 absolute); the
+  // ball queries still use metres. 1 = the published encoder (spec §4). In metres the
+  // relative offsets are <= 4-8 cm, so at PyTorch's default init the features hardly depend
+  // on geometry and the max-pooled global feature barely varies with the scene; gendp's
+  // trained presets use 20 (SA1 offsets ~ +-0.8), as pointnet2_ops' normalize_xyz does.
+  float xyz_scale = 1.0f;
 };
 
 struct UnetConfig {

@@ -22,14 +22,14 @@ torch::Tensor gather_columns(const torch::Tensor& src, const torch::Tensor& idx)
 }
 
 // [neighbour xyz - centroid xyz, neighbour features] as (B, 3 + F, nsample, m).
-torch::Tensor group(const torch::Tensor& xyz, const torch::Tensor& features,
-                    const GroupIndices& g) {
+torch::Tensor group(const torch::Tensor& xyz, const torch::Tensor& features, const GroupIndices& g,
+                    float xyz_scale) {
   auto new_xyz = gather_columns(xyz, g.centroids);  // (B, 3, m)
   auto nb = g.neighbours;                           // (B, m, s)
   auto grouped_xyz = gather_columns(xyz, nb);       // (B, 3, m, s)
   auto pad = (nb < 0).unsqueeze(1);                 // (B, 1, m, s)
   grouped_xyz = torch::where(pad, torch::zeros_like(grouped_xyz), grouped_xyz);
-  auto rel = grouped_xyz - new_xyz.unsqueeze(3);
+  auto rel = (grouped_xyz - new_xyz.unsqueeze(3)) * xyz_scale;
   torch::Tensor grouped = rel;
   if (features.defined() && features.size(1) > 0) {
     grouped = torch::cat({rel, gather_columns(features, nb)}, 1);
@@ -97,14 +97,14 @@ torch::Tensor PointNet2EncoderImpl::forward(torch::Tensor fields) {
 
   const GroupIndices g1 = group_indices(xyz, config_.sa1, config_.padding);
   auto l1_xyz = gather_columns(xyz, g1.centroids);
-  auto l1_points = sa1->forward(group(xyz, feat, g1));  // (B, C1, m1)
+  auto l1_points = sa1->forward(group(xyz, feat, g1, config_.xyz_scale));  // (B, C1, m1)
 
   const GroupIndices g2 = group_indices(l1_xyz, config_.sa2, config_.padding);
   auto l2_xyz = gather_columns(l1_xyz, g2.centroids);
-  auto l2_points = sa2->forward(group(l1_xyz, l1_points, g2));  // (B, C2, m2)
+  auto l2_points = sa2->forward(group(l1_xyz, l1_points, g2, config_.xyz_scale));  // (B, C2, m2)
 
   // Group-all with absolute xyz: (B, 3 + C2, m2, 1), max over the m2 "samples".
-  auto all = torch::cat({l2_xyz, l2_points}, 1).unsqueeze(3);
+  auto all = torch::cat({l2_xyz * config_.xyz_scale, l2_points}, 1).unsqueeze(3);
   auto l3 = sa3->forward(all).squeeze(2);  // (B, C3)
   auto x = drop1->forward(torch::relu(fc1->forward(l3)));
   return fc2->forward(x);

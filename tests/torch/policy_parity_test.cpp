@@ -172,6 +172,44 @@ TEST(PolicyParity, CpuPresetMinusOnePadding) {
   check_encoder_and_unet(s, "cpu/minus-one padding");
 }
 
+TEST(PolicyParity, CpuPresetUnscaledXyz) {
+  torch::set_num_threads(1);
+  PolicyConfig c = PolicyConfig::cpu();
+  c.encoder.xyz_scale = 1;  // the published encoder (metres)
+  ParityRig s = make_setup(c, "cpu_s1");
+  check_encoder_and_unet(s, "cpu/xyz_scale 1");
+}
+
+// Why the cpu preset scales xyz: at initialisation, an encoder reading metres barely tells a
+// scene from the same scene moved by 5 cm (relative change of the global feature), while
+// the scaled one does. Same weights (the scale has no parameters), same fields.
+TEST(PolicyParity, XyzScaleMakesTheFeatureSeeGeometry) {
+  torch::NoGradGuard g;
+  torch::manual_seed(11);
+  PolicyConfig scaled = PolicyConfig::cpu(), metres = scaled;
+  metres.encoder.xyz_scale = 1;
+  ASSERT_EQ(scaled.encoder.xyz_scale, 20.0f);
+  train::PointNet2Encoder a(scaled.encoder), b(metres.encoder);
+  a->eval();
+  b->eval();
+  {
+    auto dst = b->named_parameters();
+    for (const auto& p : a->named_parameters()) dst[p.key()].copy_(p.value());
+  }
+  const auto C = scaled.encoder.in_channels, N = scaled.encoder.num_points;
+  auto field = tensor_view(test::random_field(scaled, 5).data(), {1, C, N}).clone();
+  auto moved = field.clone();
+  moved[0][0] += 0.05;  // x + 5 cm
+  auto change = [&](train::PointNet2Encoder& e) {
+    const auto f0 = e->forward(field), f1 = e->forward(moved);
+    return ((f1 - f0).norm() / f0.norm()).item<double>();
+  };
+  const double rel_scaled = change(a), rel_metres = change(b);
+  std::printf("relative feature change for a 5 cm shift: scale 20 %.4f, metres %.4f\n", rel_scaled,
+              rel_metres);
+  EXPECT_GT(rel_scaled, 5 * rel_metres);
+}
+
 PolicyConfig paper_with_fewer_points() {
   PolicyConfig c = PolicyConfig::paper();
   c.encoder.num_points = 1024;
