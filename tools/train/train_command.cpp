@@ -34,7 +34,7 @@ extern "C" void on_sigint(int) {
 struct TrainOptions {
   std::string config, data, out, cache = "cache/fields";
   std::vector<std::string> overrides;
-  bool resume = false, skip_bad = false;
+  bool resume = false, skip_bad = false, export_checkpoint = false;
 };
 
 void run_train(const TrainOptions& o) {
@@ -43,7 +43,7 @@ void run_train(const TrainOptions& o) {
   const train::TrainConfig tc = train::parse_train_config(task.root, task.source);
   fs::create_directories(o.out);
   const fs::path ckpt_dir = fs::path(o.out) / "checkpoints";
-  if (!o.resume && fs::exists(ckpt_dir) &&
+  if (!o.resume && !o.export_checkpoint && fs::exists(ckpt_dir) &&
       !train::PolicyTrainer::latest_checkpoint(ckpt_dir.string()).empty()) {
     throw InitError("train: '" + o.out +
                     "' already has checkpoints; pass --resume to continue "
@@ -89,14 +89,25 @@ void run_train(const TrainOptions& o) {
 
   train::PolicyTrainer trainer(task.policy, tc, std::move(train_eps), std::move(val_eps));
   std::int64_t start = 0;
-  if (o.resume) {
+  if (o.resume || o.export_checkpoint) {
     const std::string latest = train::PolicyTrainer::latest_checkpoint(ckpt_dir.string());
-    if (latest.empty())
-      throw InitError("train --resume: no checkpoint in '" + ckpt_dir.string() + "'");
+    if (latest.empty()) {
+      throw InitError(std::string("train ") + (o.resume ? "--resume" : "--export-checkpoint") +
+                      ": no checkpoint in '" + ckpt_dir.string() + "'");
+    }
     trainer.load_checkpoint(latest);
     start = trainer.step();
-    std::fprintf(stderr, "resumed from %s (step %lld)\n", latest.c_str(),
-                 static_cast<long long>(start));
+    std::fprintf(stderr, "%s %s (step %lld)\n", o.resume ? "resumed from" : "loaded",
+                 latest.c_str(), static_cast<long long>(start));
+  }
+  if (o.export_checkpoint) {  // an intermediate policy to replay or evaluate; no training
+    const std::string path =
+        (fs::path(o.out) / ("policy_step_" + std::to_string(start) + ".safetensors")).string();
+    auto ema = trainer.ema_network();
+    train::export_policy(ema, trainer.action_normalizer(), path, task.policy_metadata());
+    std::printf("wrote %s (EMA weights of step %lld)\n", path.c_str(),
+                static_cast<long long>(start));
+    return;
   }
   TrainingCurves curves((fs::path(o.out) / "curves.csv").string(), o.resume, start);
   g_stop = false;
@@ -151,6 +162,9 @@ void register_train_command(CLI::App& app) {
   cmd->add_option("--cache", o->cache, "Field cache folder (entries keyed by episode + config)")
       ->capture_default_str();
   cmd->add_flag("--resume", o->resume, "Continue from the latest checkpoint in <out>/checkpoints");
+  cmd->add_flag("--export-checkpoint", o->export_checkpoint,
+                "Write the latest checkpoint's EMA weights as <out>/policy_step_<k>.safetensors "
+                "and exit (to replay or evaluate a run that is still training)");
   cmd->add_flag("--skip-bad", o->skip_bad,
                 "Skip episodes that fail to load (corrupt, missing key or view) with a warning "
                 "and a count, instead of stopping");
