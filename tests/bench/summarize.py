@@ -123,6 +123,14 @@ def main(folder):
                    f"{total:.1f} min | <= 60 min | {'PASS' if total <= 60 else 'MISS'} |")
     else:
         out.append("| projected full Hang Mug run (train_bench) | not run | <= 60 min | MISS |")
+    # Issue 9: camera publish -> chunk received over DDS loopback with the policy step inside
+    # (report only: the issue asks for the numbers and DDS's share, not a limit).
+    for t in (1, 2):
+        b = runs.get(f"BM_CameraToChunkLatency/{t}/iterations:300/real_time")
+        if b:
+            out.append(f"| DDS loopback camera -> chunk, field + cpu policy step inside, {t} thread(s) | "
+                       f"p50 {b['latency_p50_ms']:.2f} ms, p99 {b['latency_p99_ms']:.2f} ms; DDS "
+                       f"{b['dds_p50_ms']:.2f} ms = {100 * b['dds_share_p50']:.1f} % | report | |")
     out += ["", "## Every benchmark", "", "| benchmark | median (wall) | speed-up over ref | counters |",
             "|---|---|---|---|"]
     skip = {"name", "run_name", "run_type", "repetitions", "repetition_index", "threads",
