@@ -81,11 +81,20 @@ TrainConfig tiny_train(std::int64_t steps) {
   return t;
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / (name + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+// An empty folder under the temp directory, removed with everything in it (checkpoints are
+// MBs each) when the test ends.
+struct ScratchDir {
+  fs::path path;
+  explicit ScratchDir(const std::string& name)
+      : path(fs::temp_directory_path() / (name + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  std::string string() const { return path.string(); }
+};
 
 double mean_batch_loss(PolicyTrainer& t) {
   double s = 0;
@@ -97,8 +106,8 @@ TEST(PolicyTrainer, LossFallsByHalfAndValidationIsReported) {
   PolicyTrainer trainer(tiny_policy(), tiny_train(300), episodes(0, 4), episodes(100, 1));
   const double before = mean_batch_loss(trainer);
   std::vector<TrainProgress> log;
-  trainer.run(fresh_dir("gendp_train_loss").string(), nullptr,
-              [&](const TrainProgress& p) { log.push_back(p); });
+  const ScratchDir dir("gendp_train_loss");
+  trainer.run(dir.string(), nullptr, [&](const TrainProgress& p) { log.push_back(p); });
   const double after = mean_batch_loss(trainer);
   std::printf("loss on 8 fixed batches: %.4f -> %.4f after 300 steps\n", before, after);
   EXPECT_LT(after, 0.5 * before);
@@ -122,7 +131,8 @@ std::vector<torch::Tensor> params(PolicyTrainer& t) {
 }
 
 TEST(PolicyTrainer, ResumeIsBitIdentical) {
-  const fs::path da = fresh_dir("gendp_train_resume_a"), db = fresh_dir("gendp_train_resume_b");
+  const ScratchDir sa("gendp_train_resume_a"), sb("gendp_train_resume_b");
+  const fs::path &da = sa.path, &db = sb.path;
   PolicyTrainer a(tiny_policy(), tiny_train(41), episodes(0, 3), {});
   a.run(da.string(), nullptr, nullptr);
   ASSERT_TRUE(fs::exists(da / "step_20.pt"));
@@ -141,7 +151,8 @@ TEST(PolicyTrainer, ResumeIsBitIdentical) {
 }
 
 TEST(PolicyTrainer, StopFlagCheckpointsWhereItStopped) {
-  const fs::path d = fresh_dir("gendp_train_stop");
+  const ScratchDir sd("gendp_train_stop");
+  const fs::path& d = sd.path;
   PolicyTrainer t(tiny_policy(), tiny_train(1000), episodes(0, 2), {});
   std::atomic<bool> stop{false};
   t.run(d.string(), &stop, [&](const TrainProgress& p) {
@@ -154,8 +165,9 @@ TEST(PolicyTrainer, StopFlagCheckpointsWhereItStopped) {
 TEST(PolicyTrainer, ExportedEmaDrivesTheRuntimeToTheSameActions) {
   const PolicyConfig pc = tiny_policy();
   PolicyTrainer t(pc, tiny_train(60), episodes(0, 3), {});
-  t.run(fresh_dir("gendp_train_export").string(), nullptr, nullptr);
-  const std::string path = (fresh_dir("gendp_export") += ".safetensors").string();
+  const ScratchDir dir("gendp_train_export");
+  t.run(dir.string(), nullptr, nullptr);
+  const std::string path = (dir.path / "export.safetensors").string();
   PolicyNet ema = t.ema_network();
   export_policy(ema, t.action_normalizer(), path, {{"gendp.task_config", "task: test\n"}});
   auto model = PolicyModel::load(path, pc);
