@@ -49,7 +49,7 @@ void run_train(const TrainOptions& o) {
                     "' already has checkpoints; pass --resume to continue "
                     "or choose another --out");
   }
-  {
+  if (!o.export_checkpoint) {  // (an export leaves the run's record alone)
     std::ofstream cfg(fs::path(o.out) / "config.yaml");
     cfg << task.resolved_yaml;
   }
