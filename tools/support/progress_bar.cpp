@@ -42,6 +42,10 @@ void ProgressBar::finish(const std::string& extra) {
   draw(total_, extra, true);
 }
 
+void ProgressBar::stop_at(std::int64_t done, const std::string& extra) {
+  draw(done, extra, true);
+}
+
 void ProgressBar::draw(std::int64_t done, const std::string& extra, bool final_line) {
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();

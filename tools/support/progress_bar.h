@@ -15,6 +15,8 @@ class ProgressBar {
   // done = items finished so far; extra = the caller's fields ("loss 0.04  lr 1e-4").
   void update(std::int64_t done, const std::string& extra = "");
   void finish(const std::string& extra = "");
+  // The final line of a run that stopped early, at `done` of total.
+  void stop_at(std::int64_t done, const std::string& extra = "");
 
   static std::string format_duration(double seconds);  // "2m31s", "1h04m", "12s"
 

@@ -125,7 +125,10 @@ void run_train(const TrainOptions& o) {
     bar.update(p.step, extra);
   });
   std::signal(SIGINT, previous);
-  bar.finish(extra);
+  if (g_stop && trainer.step() < tc.steps)
+    bar.stop_at(trainer.step(), extra);
+  else
+    bar.finish(extra);
   curves.plot_png((fs::path(o.out) / "curves.png").string(), fs::path(o.out).filename().string());
   if (g_stop && trainer.step() < tc.steps) {
     std::fprintf(stderr, "interrupted at step %lld: checkpoint written; continue with --resume\n",
