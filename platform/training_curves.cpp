@@ -13,7 +13,8 @@ namespace gendp {
 
 namespace {
 
-constexpr const char* kHeader = "step,loss,lr,val_loss";
+constexpr const char* kHeader = "step,loss,lr,val_loss,val_action_mm";
+constexpr const char* kHeaderV1 = "step,loss,lr,val_loss";  // before val_action_mm
 
 void write_row(std::ostream& o, const CurvePoint& p) {
   char buf[160];
@@ -21,6 +22,11 @@ void write_row(std::ostream& o, const CurvePoint& p) {
   o << buf;
   if (p.val_loss) {
     std::snprintf(buf, sizeof buf, "%.9g", *p.val_loss);
+    o << buf;
+  }
+  o << ',';
+  if (p.val_action_mm) {
+    std::snprintf(buf, sizeof buf, "%.9g", *p.val_action_mm);
     o << buf;
   }
   o << '\n';
@@ -34,10 +40,13 @@ std::vector<CurvePoint> TrainingCurves::read_csv(const std::string& path) {
   std::string line;
   std::vector<CurvePoint> pts;
   int lineno = 0;
+  std::size_t columns = 5;
   while (std::getline(in, line)) {
     ++lineno;
     if (lineno == 1) {
-      if (line != kHeader) {
+      if (line == kHeaderV1) {
+        columns = 4;
+      } else if (line != kHeader) {
         throw std::runtime_error("curves '" + path + "': line 1: expected header '" + kHeader +
                                  "'");
       }
@@ -49,9 +58,10 @@ std::vector<CurvePoint> TrainingCurves::read_csv(const std::string& path) {
     std::string cell;
     while (std::getline(ss, cell, ',')) f.push_back(cell);
     if (!line.empty() && line.back() == ',') f.emplace_back();
-    if (f.size() != 4) {
+    if (f.size() != columns) {
       throw std::runtime_error("curves '" + path + "': line " + std::to_string(lineno) +
-                               ": expected 4 fields, got " + std::to_string(f.size()));
+                               ": expected " + std::to_string(columns) + " fields, got " +
+                               std::to_string(f.size()));
     }
     try {
       CurvePoint p;
@@ -59,6 +69,7 @@ std::vector<CurvePoint> TrainingCurves::read_csv(const std::string& path) {
       p.loss = std::stod(f[1]);
       p.lr = std::stod(f[2]);
       if (!f[3].empty()) p.val_loss = std::stod(f[3]);
+      if (columns > 4 && !f[4].empty()) p.val_action_mm = std::stod(f[4]);
       pts.push_back(p);
     } catch (const std::exception&) {
       throw std::runtime_error("curves '" + path + "': line " + std::to_string(lineno) +

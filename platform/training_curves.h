@@ -1,7 +1,8 @@
 #pragma once
 // Loss curves of a training run: one CSV row per logged step, flushed as written (a crash
 // loses at most the row being written), and a PNG plot redrawn from the rows on demand.
-// Columns: step, loss, lr, and val_loss (empty when no validation ran at that step).
+// Columns: step, loss, lr, val_loss and val_action_mm (empty when no validation ran at that
+// step; files written before val_action_mm existed have 4 columns and still read).
 #include <cstdint>
 #include <fstream>
 #include <optional>
@@ -15,6 +16,7 @@ struct CurvePoint {
   double loss = 0;
   double lr = 0;
   std::optional<double> val_loss;
+  std::optional<double> val_action_mm;  // open-loop position error of sampled chunks, mm
 };
 
 class TrainingCurves {

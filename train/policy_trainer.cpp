@@ -45,7 +45,8 @@ std::uint64_t draw_seed(std::uint64_t seed, std::int64_t step, std::uint64_t pur
   return (static_cast<std::uint64_t>(w[0]) << 32 | w[1]) & 0x7FFFFFFFFFFFFFFFull;
 }
 
-constexpr std::uint64_t kPurposeWindows = 1, kPurposeNoise = 2, kPurposeVal = 3;
+constexpr std::uint64_t kPurposeWindows = 1, kPurposeNoise = 2, kPurposeVal = 3,
+                        kPurposeValSample = 4;
 
 void check_episode(const EpisodeTensors& e, const PolicyConfig& p) {
   const std::string who = "episode '" + e.name + "': ";
@@ -219,6 +220,37 @@ std::optional<double> PolicyTrainer::validation_loss() {
   return sum / static_cast<double>(count);
 }
 
+std::optional<double> PolicyTrainer::validation_action_error_mm() {
+  if (val_windows_.empty()) return std::nullopt;
+  torch::NoGradGuard g;
+  PolicyNet ema_net = ema_network();
+  const auto n = static_cast<std::int64_t>(val_windows_.size());
+  const std::int64_t total = std::min<std::int64_t>(n, cfg_.batch_size);
+  std::vector<std::int64_t> pick;
+  for (std::int64_t i = 0; i < total; ++i) pick.push_back(i * n / total);
+  const auto b = make_batch(val_, val_windows_, pick);
+  // The same noise at every evaluation, so the curve moves only with the weights.
+  torch::manual_seed(draw_seed(cfg_.seed, 0, kPurposeValSample));
+  const auto shape = b.actions.sizes();
+  const auto x_t = torch::randn(shape);
+  const int steps = policy_.diffusion.sampler == SamplerKind::kDdim
+                        ? policy_.diffusion.num_inference_steps
+                        : policy_.diffusion.num_train_timesteps;
+  std::vector<torch::Tensor> noise;
+  for (int k = 0; k < steps; ++k) noise.push_back(torch::randn(shape));
+  const auto x0 = sample_actions(ema_net, ema_net->encode(b.fields), x_t, noise);
+  // World units: the inverse of x * scale + offset.
+  const auto pred = (x0 - act_offset_) / act_scale_, truth = (b.actions - act_offset_) / act_scale_;
+  const auto rows = pred.narrow(1, policy_.action_start(), policy_.n_action_steps);
+  const auto want = truth.narrow(1, policy_.action_start(), policy_.n_action_steps);
+  double sum = 0;
+  for (int a = 0; a < policy_.arms; ++a) {
+    const auto d = rows.narrow(2, a * 10, 3) - want.narrow(2, a * 10, 3);
+    sum += d.pow(2).sum(2).sqrt().mean().item<double>();
+  }
+  return 1000.0 * sum / policy_.arms;
+}
+
 PolicyNet PolicyTrainer::ema_network() {
   PolicyNet net(policy_);
   ema_->copy_to(*net);
@@ -335,7 +367,10 @@ void PolicyTrainer::run(const std::string& checkpoint_dir, const std::atomic<boo
       const double dt =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       p.samples_per_s = dt > 0 ? static_cast<double>(samples) / dt : 0;
-      if (val_now) p.val_loss = validation_loss();
+      if (val_now) {
+        p.val_loss = validation_loss();
+        p.val_action_mm = validation_action_error_mm();
+      }
       if (on_log) on_log(p);
     }
     if (step_ % cfg_.checkpoint_every == 0 || step_ == cfg_.steps) checkpoint();

@@ -61,6 +61,7 @@ struct TrainProgress {
   std::int64_t step = 0, total = 0;
   double loss = 0, lr = 0, samples_per_s = 0;
   std::optional<double> val_loss;
+  std::optional<double> val_action_mm;  // see validation_action_error_mm()
 };
 
 class PolicyTrainer {
@@ -85,6 +86,12 @@ class PolicyTrainer {
   // Mean loss over the fixed validation windows (EMA weights), or nullopt without
   // validation episodes.
   std::optional<double> validation_loss();
+  // The open-loop check Diffusion Policy logs as its action error: chunks sampled by the EMA
+  // weights with the configured sampler (fixed noise) on up to one batch of the validation
+  // windows, against the demonstrated actions: mean xyz distance of the executed rows
+  // (n_obs_steps - 1 .. + n_action_steps), in mm. The loss alone hides a policy that
+  // ignores its observation; this does not. nullopt without validation episodes.
+  std::optional<double> validation_action_error_mm();
   // Loss of one training batch at step k's draws (current weights, no update).
   double batch_loss(std::int64_t k);
 

@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -118,9 +119,18 @@ TEST(PolicyTrainer, LossFallsByHalfAndValidationIsReported) {
     if (p.val_loss) {
       ++with_val;
       EXPECT_TRUE(std::isfinite(*p.val_loss));
+      ASSERT_TRUE(p.val_action_mm.has_value());
+      EXPECT_TRUE(std::isfinite(*p.val_action_mm) && *p.val_action_mm >= 0);
     }
   }
   EXPECT_EQ(with_val, 6);  // steps 50, 100, ..., 300
+  // Sampled chunks move towards the held-out demonstration as the loss falls.
+  const double first_mm = *std::find_if(log.begin(), log.end(), [](const TrainProgress& p) {
+                             return p.val_action_mm.has_value();
+                           })->val_action_mm;
+  std::printf("validation action error: %.1f mm at step 50 -> %.1f mm at 300\n", first_mm,
+              *log.back().val_action_mm);
+  EXPECT_LT(*log.back().val_action_mm, first_mm);
   std::printf("validation loss at 300: %.4f\n", *log.back().val_loss);
 }
 

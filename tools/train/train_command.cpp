@@ -115,12 +115,15 @@ void run_train(const TrainOptions& o) {
   ProgressBar bar("train", tc.steps, start);
   char extra[160];
   trainer.run(ckpt_dir.string(), &g_stop, [&](const train::TrainProgress& p) {
-    curves.add({p.step, p.loss, p.lr, p.val_loss});
+    curves.add({p.step, p.loss, p.lr, p.val_loss, p.val_action_mm});
     std::snprintf(extra, sizeof extra, "loss %.4f  lr %.2e  %.1f samples/s%s", p.loss, p.lr,
                   p.samples_per_s, p.val_loss ? "" : "");
     if (p.val_loss) {
-      std::fprintf(stderr, "\nstep %lld: validation loss %.4f\n", static_cast<long long>(p.step),
-                   *p.val_loss);
+      std::fprintf(stderr,
+                   "\nstep %lld: validation loss %.4f, executed chunk rows %.1f mm from the "
+                   "demonstrations\n",
+                   static_cast<long long>(p.step), *p.val_loss,
+                   p.val_action_mm ? *p.val_action_mm : 0.0);
     }
     bar.update(p.step, extra);
   });
