@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <regex>
 #include <set>
 #include <utility>
 
@@ -379,6 +380,25 @@ const EpisodeView* Episode::view(const std::string& name) const {
 
 std::string episode_path(const std::string& dir, std::int64_t k) {
   return (std::filesystem::path(dir) / ("episode_" + std::to_string(k) + ".hdf5")).string();
+}
+
+std::vector<std::string> list_episode_files(const std::string& dir) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(dir)) throw InitError("episodes: '" + dir + "' is not a directory");
+  static const std::regex kName(R"(episode_(\d+)\.hdf5)");
+  std::vector<std::pair<std::int64_t, std::string>> found;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    std::smatch m;
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && std::regex_match(name, m, kName)) {
+      found.emplace_back(std::stoll(m[1]), e.path().string());
+    }
+  }
+  if (found.empty()) throw InitError("episodes: no episode_<k>.hdf5 files in '" + dir + "'");
+  std::sort(found.begin(), found.end());
+  std::vector<std::string> out;
+  for (auto& f : found) out.push_back(f.second);
+  return out;
 }
 
 void write_episode(const std::string& path, const Episode& episode, int gzip_level) {

@@ -73,6 +73,10 @@ struct Episode {
 // "<dir>/episode_<k>.hdf5".
 std::string episode_path(const std::string& dir, std::int64_t k);
 
+// The episode_<k>.hdf5 files of `dir` (symlinks followed), ordered by k. InitError naming
+// dir if it is missing or has none.
+std::vector<std::string> list_episode_files(const std::string& dir);
+
 // Writes atomically (see above). Throws InitError if the episode is inconsistent, or the
 // folder is missing / not writable, naming the path.
 void write_episode(const std::string& path, const Episode& episode, int gzip_level = 4);

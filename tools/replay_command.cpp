@@ -11,8 +11,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <regex>
 
 #include "core/init_error.h"
 #include "core/observation_pipeline.h"
@@ -25,8 +23,6 @@
 namespace gendp::tools {
 namespace {
 
-namespace fs = std::filesystem;
-
 struct ReplayArgs {
   std::string policy, data;
   int episodes = 3, stride = 8, threads = 0;
@@ -37,22 +33,6 @@ struct RowError {
   double pos_mm = 0, rot_deg = 0, grip = 0;
   int n = 0;
 };
-
-std::vector<std::string> sorted_episodes(const std::string& dir) {
-  std::vector<std::pair<long long, std::string>> found;
-  const std::regex re("episode_([0-9]+)\\.hdf5");
-  if (!fs::is_directory(dir)) throw InitError("--data '" + dir + "': not a folder");
-  for (const auto& e : fs::directory_iterator(dir)) {
-    std::smatch m;
-    const std::string name = e.path().filename().string();
-    if (std::regex_match(name, m, re)) found.emplace_back(std::stoll(m[1]), e.path().string());
-  }
-  if (found.empty()) throw InitError("--data '" + dir + "': no episode_<k>.hdf5 files");
-  std::sort(found.begin(), found.end());
-  std::vector<std::string> out;
-  for (auto& f : found) out.push_back(f.second);
-  return out;
-}
 
 void run_replay(const ReplayArgs& a) {
   if (a.episodes < 1 || a.stride < 1) throw InitError("--episodes and --stride must be >= 1");
@@ -71,7 +51,7 @@ void run_replay(const ReplayArgs& a) {
       static_cast<std::size_t>(fc.output_channels()) * static_cast<std::size_t>(fc.num_points);
   std::vector<RowError> rows(static_cast<std::size_t>(n_act));
   std::vector<float> conds;  // the global condition of every sampled chunk
-  const auto files = sorted_episodes(a.data);
+  const auto files = list_episode_files(a.data);
   const int n_ep = std::min<int>(a.episodes, static_cast<int>(files.size()));
   std::printf("replay %s on %d episode(s) of %s (backbone %s), chunks every %d frames\n",
               a.policy.c_str(), n_ep, a.data.c_str(), tc.backbone_label().c_str(), a.stride);

@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 
 #include "core/init_error.h"
 #include "core/rotation_repr.h"
@@ -18,24 +17,6 @@
 namespace gendp::train {
 
 namespace fs = std::filesystem;
-
-std::vector<std::string> list_episode_files(const std::string& dir) {
-  if (!fs::is_directory(dir)) throw InitError("episodes: '" + dir + "' is not a directory");
-  static const std::regex kName(R"(episode_(\d+)\.hdf5)");
-  std::vector<std::pair<std::int64_t, std::string>> found;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    std::smatch m;
-    const std::string name = e.path().filename().string();
-    if (e.is_regular_file() && std::regex_match(name, m, kName)) {
-      found.emplace_back(std::stoll(m[1]), e.path().string());
-    }
-  }
-  if (found.empty()) throw InitError("episodes: no episode_<k>.hdf5 files in '" + dir + "'");
-  std::sort(found.begin(), found.end());
-  std::vector<std::string> out;
-  for (auto& f : found) out.push_back(f.second);
-  return out;
-}
 
 std::vector<float> cartesian_to_action10(const Episode& e) {
   const int arms = e.arms;

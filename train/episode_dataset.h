@@ -39,8 +39,7 @@ struct DatasetReport {
   std::int64_t frames = 0, failed_frames = 0;  // failed_frames: field step errors
 };
 
-// The episode_<k>.hdf5 files of `dir`, ordered by k. InitError if dir is missing or has none.
-std::vector<std::string> list_episode_files(const std::string& dir);
+using ::gendp::list_episode_files;  // platform/episode_file.h
 
 // Euler cartesian_action (T, 7 arms) -> (T, 10 arms) float32: xyz, rot6d, gripper per arm.
 std::vector<float> cartesian_to_action10(const Episode& e);

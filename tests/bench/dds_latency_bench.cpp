@@ -16,9 +16,9 @@
 #include <thread>
 
 #include "core/robot_model.h"
-#include "platform/dds/camera_messages.h"
 #include "platform/dds/policy_node.h"
 #include "platform/thread_pool.h"
+#include "tests/dds/scene_camera_side.h"
 #include "tests/support/field_bench_scene.h"
 #include "tests/support/policy_test_data.h"
 #include "tests/support/robot_test_assets.h"
@@ -42,14 +42,14 @@ void BM_CameraToChunkLatency(benchmark::State& state) {
   DdsDomain domain(kDomain, loopback_config_xml());
   DdsParticipant cameras_side(kDomain), policy_side(kDomain), arm_side(kDomain);
 
-  const test::FieldScene scene = test::bench_scene();
-  auto panda =
-      std::make_shared<const RobotModel>(RobotModel::from_urdf_file(test::panda_urdf_path()));
+  const ::gendp::test::FieldScene scene = ::gendp::test::bench_scene();
+  auto panda = std::make_shared<const RobotModel>(
+      RobotModel::from_urdf_file(::gendp::test::panda_urdf_path()));
   ArmPlacement arm{"arm", panda, Eigen::Isometry3d::Identity()};
   arm.base.translation() = Eigen::Vector3d(0.45, 0.05, 0.03);
   RobotSet robots(std::vector<ArmPlacement>{arm});
   ObservationPipelineConfig pc;
-  pc.field = test::bench_config(scene, 1000, 100, 1, 384);
+  pc.field = ::gendp::test::bench_config(scene, 1000, 100, 1, 384);
   pc.field.num_semantic = 0;  // xyz only: no backbone
   pc.gripper.num_points = 100;
   ObservationPipeline pipeline(pc, robots, nullptr, {});
@@ -59,7 +59,7 @@ void BM_CameraToChunkLatency(benchmark::State& state) {
   cfg.threads = threads;
   const std::string weights =
       (std::filesystem::temp_directory_path() / "gendp_dds_latency_bench.safetensors").string();
-  test::write_random_policy(cfg, weights, 3);
+  ::gendp::test::write_random_policy(cfg, weights, 3);
   const auto model = PolicyModel::load(weights, cfg);
   std::filesystem::remove(weights);
   PolicyData data(*model);
@@ -74,26 +74,8 @@ void BM_CameraToChunkLatency(benchmark::State& state) {
   PolicyNode node(policy_side, nc, pipeline, *model, data, pool);
   DdsReader<ActionChunkMsg> chunks(arm_side, kActionChunkTopic, action_qos());
 
-  std::vector<std::unique_ptr<DdsWriter<ImageMsg>>> color_w, depth_w;
-  std::vector<std::unique_ptr<DdsWriter<CameraInfoMsg>>> info_w;
-  std::vector<std::unique_ptr<DdsWriter<PoseStampedMsg>>> pose_w;
-  std::vector<CameraInfoMessage> infos(nc.views.size());
-  char world[] = "world", rgb8[] = "rgb8", mono16[] = "16UC1";
-  for (std::size_t v = 0; v < nc.views.size(); ++v) {
-    color_w.push_back(std::make_unique<DdsWriter<ImageMsg>>(
-        cameras_side, image_topic(nc.views[v], ImageStream::kColor), image_qos()));
-    depth_w.push_back(std::make_unique<DdsWriter<ImageMsg>>(
-        cameras_side, image_topic(nc.views[v], ImageStream::kDepth), image_qos()));
-    info_w.push_back(std::make_unique<DdsWriter<CameraInfoMsg>>(
-        cameras_side, camera_info_topic(nc.views[v]), camera_info_qos()));
-    pose_w.push_back(std::make_unique<DdsWriter<PoseStampedMsg>>(
-        cameras_side, camera_pose_topic(nc.views[v]), camera_info_qos()));
-    infos[v].set(scene.intrinsic(), scene.height, scene.width, 0.0);
-    info_w[v]->write(infos[v].msg());
-    pose_w[v]->write(camera_pose_message(scene.world_in_camera(static_cast<int>(v)), 0.0, world));
-  }
-  DdsWriter<JointStateMsg> joints_w(cameras_side, kJointStatesTopic, state_qos());
-  if (!joints_w.wait_for_readers(1, 5.0) || !color_w.back()->wait_for_readers(1, 5.0)) {
+  test::SceneCameraSide cameras(cameras_side, nc.views, scene);
+  if (!cameras.wait_for_node(5.0)) {
     state.SkipWithError("DDS endpoints did not match on loopback");
     return;
   }
@@ -107,10 +89,7 @@ void BM_CameraToChunkLatency(benchmark::State& state) {
     return;
   }
 
-  std::vector<std::vector<std::uint16_t>> depth;
-  std::vector<std::uint8_t> color(static_cast<std::size_t>(scene.width * scene.height * 3), 90);
-  for (int v = 0; v < scene.views(); ++v) depth.push_back(scene.depth(v));
-  std::vector<double> q(test::kPandaReady.begin(), test::kPandaReady.end());
+  std::vector<double> q(::gendp::test::kPandaReady.begin(), ::gendp::test::kPandaReady.end());
   std::vector<double> total_ms, compute_ms;
   int lost = 0;
   std::int64_t k = 0;
@@ -118,27 +97,10 @@ void BM_CameraToChunkLatency(benchmark::State& state) {
     const double stamp = 0.1 * static_cast<double>(++k);
     const double t0 = now_s();
     for (std::size_t v = 0; v < nc.views.size(); ++v) {
-      ImageMsg c{}, d{};
-      c.header.stamp = d.header.stamp = to_time_msg(stamp);
-      c.header.frame_id = d.header.frame_id = world;
-      c.height = d.height = static_cast<std::uint32_t>(scene.height);
-      c.width = d.width = static_cast<std::uint32_t>(scene.width);
-      c.encoding = rgb8;
-      c.step = c.width * 3;
-      c.data._length = c.data._maximum = static_cast<std::uint32_t>(color.size());
-      c.data._buffer = color.data();
-      d.encoding = mono16;
-      d.step = d.width * 2;
-      d.data._length = d.data._maximum = static_cast<std::uint32_t>(depth[v].size() * 2);
-      d.data._buffer = reinterpret_cast<std::uint8_t*>(depth[v].data());
-      color_w[v]->write(c);
-      depth_w[v]->write(d);
+      cameras.write_color(v, stamp);
+      cameras.write_depth(v, stamp);
     }
-    JointStateMsg js{};
-    js.header.stamp = to_time_msg(stamp);
-    js.position._length = js.position._maximum = static_cast<std::uint32_t>(q.size());
-    js.position._buffer = q.data();
-    joints_w.write(js);
+    cameras.write_joints(stamp, q);
     // The node's loop (as `gendp deploy` runs it, polling), then the arm side's.
     bool got = false, published = false;
     double compute = 0;

@@ -12,6 +12,7 @@
 #include "core/robot_model.h"
 #include "platform/dds/camera_messages.h"
 #include "tests/dds/dds_test_support.h"
+#include "tests/dds/scene_camera_side.h"
 #include "tests/support/field_frame.h"
 #include "tests/support/policy_test_data.h"
 #include "tests/support/robot_test_assets.h"
@@ -60,27 +61,8 @@ TEST(DdsPolicyNode, TwentyPercentDroppedImagesAreSkippedStepsAndThePolicyKeepsRu
   DdsReader<ActionChunkMsg> chunks(arm_side, kActionChunkTopic, action_qos());
 
   // The camera side.
-  std::vector<std::unique_ptr<DdsWriter<ImageMsg>>> color_w, depth_w;
-  std::vector<std::unique_ptr<DdsWriter<CameraInfoMsg>>> info_w;
-  std::vector<std::unique_ptr<DdsWriter<PoseStampedMsg>>> pose_w;
-  std::vector<CameraInfoMessage> infos(nc.views.size());
-  char world[] = "world", rgb8[] = "rgb8", mono16[] = "16UC1";
-  for (std::size_t v = 0; v < nc.views.size(); ++v) {
-    color_w.push_back(std::make_unique<DdsWriter<ImageMsg>>(
-        cameras_side, image_topic(nc.views[v], ImageStream::kColor), image_qos()));
-    depth_w.push_back(std::make_unique<DdsWriter<ImageMsg>>(
-        cameras_side, image_topic(nc.views[v], ImageStream::kDepth), image_qos()));
-    info_w.push_back(std::make_unique<DdsWriter<CameraInfoMsg>>(
-        cameras_side, camera_info_topic(nc.views[v]), camera_info_qos()));
-    pose_w.push_back(std::make_unique<DdsWriter<PoseStampedMsg>>(
-        cameras_side, camera_pose_topic(nc.views[v]), camera_info_qos()));
-    infos[v].set(scene.intrinsic(), scene.height, scene.width, 0.0);
-    info_w[v]->write(infos[v].msg());
-    pose_w[v]->write(camera_pose_message(scene.world_in_camera(static_cast<int>(v)), 0.0, world));
-  }
-  DdsWriter<JointStateMsg> joints_w(cameras_side, kJointStatesTopic, state_qos());
-  ASSERT_TRUE(joints_w.wait_for_readers(1, 5.0));
-  ASSERT_TRUE(color_w.back()->wait_for_readers(1, 5.0));
+  test::SceneCameraSide cameras(cameras_side, nc.views, scene);
+  ASSERT_TRUE(cameras.wait_for_node(5.0));
   const double ready_end = steady_seconds() + 5.0;
   while (!node.cameras_ready() && steady_seconds() < ready_end) {
     node.poll();
@@ -88,9 +70,6 @@ TEST(DdsPolicyNode, TwentyPercentDroppedImagesAreSkippedStepsAndThePolicyKeepsRu
   }
   ASSERT_TRUE(node.cameras_ready());
 
-  std::vector<std::vector<std::uint16_t>> depth;
-  std::vector<std::uint8_t> color(static_cast<std::size_t>(scene.width * scene.height * 3), 90);
-  for (int v = 0; v < scene.views(); ++v) depth.push_back(scene.depth(v));
   std::vector<double> q(::gendp::test::kPandaReady.begin(), ::gendp::test::kPandaReady.end());
   std::mt19937 rng(5);
   std::bernoulli_distribution drop(0.2);
@@ -100,37 +79,20 @@ TEST(DdsPolicyNode, TwentyPercentDroppedImagesAreSkippedStepsAndThePolicyKeepsRu
     const double stamp = 0.1 * k;
     bool any = false;
     for (std::size_t v = 0; v < nc.views.size(); ++v) {
-      ImageMsg c{}, d{};
-      c.header.stamp = d.header.stamp = to_time_msg(stamp);
-      c.header.frame_id = d.header.frame_id = world;
-      c.height = d.height = static_cast<std::uint32_t>(scene.height);
-      c.width = d.width = static_cast<std::uint32_t>(scene.width);
-      c.encoding = rgb8;
-      c.step = c.width * 3;
-      c.data._length = c.data._maximum = static_cast<std::uint32_t>(color.size());
-      c.data._buffer = color.data();
-      d.encoding = mono16;
-      d.step = d.width * 2;
-      d.data._length = d.data._maximum = static_cast<std::uint32_t>(depth[v].size() * 2);
-      d.data._buffer = reinterpret_cast<std::uint8_t*>(depth[v].data());
       if (drop(rng)) {
         any = true;
         ++dropped;
       } else {
-        color_w[v]->write(c);
+        cameras.write_color(v, stamp);
       }
       if (drop(rng)) {
         any = true;
         ++dropped;
       } else {
-        depth_w[v]->write(d);
+        cameras.write_depth(v, stamp);
       }
     }
-    JointStateMsg js{};
-    js.header.stamp = to_time_msg(stamp);
-    js.position._length = js.position._maximum = 8;
-    js.position._buffer = q.data();
-    joints_w.write(js);
+    cameras.write_joints(stamp, q);
     instants_with_drops += any;
     // The node's loop for this instant's period (it waits out the grace for incomplete ones).
     const double end = steady_seconds() + 0.1;
