@@ -20,6 +20,7 @@
 #include "platform/thread_pool.h"
 #include "tests/dds/scene_camera_side.h"
 #include "tests/support/field_bench_scene.h"
+#include "tests/support/panda_robot_set.h"
 #include "tests/support/policy_test_data.h"
 #include "tests/support/robot_test_assets.h"
 
@@ -43,11 +44,7 @@ void BM_CameraToChunkLatency(benchmark::State& state) {
   DdsParticipant cameras_side(kDomain), policy_side(kDomain), arm_side(kDomain);
 
   const ::gendp::test::FieldScene scene = ::gendp::test::bench_scene();
-  auto panda = std::make_shared<const RobotModel>(
-      RobotModel::from_urdf_file(::gendp::test::panda_urdf_path()));
-  ArmPlacement arm{"arm", panda, Eigen::Isometry3d::Identity()};
-  arm.base.translation() = Eigen::Vector3d(0.45, 0.05, 0.03);
-  RobotSet robots(std::vector<ArmPlacement>{arm});
+  RobotSet robots = ::gendp::test::panda_robot_set(Eigen::Vector3d(0.45, 0.05, 0.03));
   ObservationPipelineConfig pc;
   pc.field = ::gendp::test::bench_config(scene, 1000, 100, 1, 384);
   pc.field.num_semantic = 0;  // xyz only: no backbone

@@ -14,6 +14,7 @@
 #include "tests/dds/dds_test_support.h"
 #include "tests/dds/scene_camera_side.h"
 #include "tests/support/field_frame.h"
+#include "tests/support/panda_robot_set.h"
 #include "tests/support/policy_test_data.h"
 #include "tests/support/robot_test_assets.h"
 
@@ -35,11 +36,7 @@ TEST(DdsPolicyNode, TwentyPercentDroppedImagesAreSkippedStepsAndThePolicyKeepsRu
 
   // Perception + policy, as `gendp deploy` builds them (small sizes).
   ::gendp::test::FieldScene scene;
-  auto panda = std::make_shared<const RobotModel>(
-      RobotModel::from_urdf_file(::gendp::test::panda_urdf_path()));
-  ArmPlacement arm{"arm", panda, Eigen::Isometry3d::Identity()};
-  arm.base.translation() = Eigen::Vector3d(0.45, 0.05, 0.03);
-  RobotSet robots(std::vector<ArmPlacement>{arm});
+  RobotSet robots = ::gendp::test::panda_robot_set(Eigen::Vector3d(0.45, 0.05, 0.03));
   ObservationPipelineConfig pc;
   pc.field = ::gendp::test::scene_config(scene, 300, 50, 0, 8, 12, 16);
   pc.gripper.num_points = 50;
