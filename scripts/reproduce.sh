@@ -9,7 +9,10 @@
 #   scripts/reproduce.sh                      # everything (hours on 2 cores)
 #   TASKS=insert_pencil scripts/reproduce.sh  # one task
 # Environment: GENDP (binary, default build/bin/gendp), EPISODES_EVAL (default 50),
-# THREADS (libtorch threads for training, default 2), OMP_WAIT_POLICY (default passive: a
+# THREADS (libtorch threads for training, default 2), STEPS (optimiser steps, default 10000:
+# the task configs keep 3000, the budget of the 60-minute training target, but the committed
+# policies use 10000: Insert Pencil open-loop chunk error 31 mm at 3000, 20 mm at 10000),
+# OMP_WAIT_POLICY (default passive: a
 # spinning OpenMP team collapses when the machine runs anything else).
 # Seeds: demonstrations 0.. (gendp collect keeps the successful ones), seen-instance eval
 # 100000.., unseen-instance eval 200000.. (disjoint from the demonstrations).
@@ -19,6 +22,7 @@ GENDP=${GENDP:-build/bin/gendp}
 TASKS=${TASKS:-"hang_mug insert_pencil"}
 EPISODES_EVAL=${EPISODES_EVAL:-50}
 THREADS=${THREADS:-2}
+STEPS=${STEPS:-10000}
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 declare -A DEMOS=([hang_mug]=200 [insert_pencil]=100)   # spec §7 / Table 1
 
@@ -50,7 +54,7 @@ for task in $TASKS; do
       resume=""
       [ -d "$run/checkpoints" ] && [ -n "$(ls "$run/checkpoints" 2>/dev/null)" ] && resume=--resume
       timed train "$GENDP" train --config "configs/$task$variant.yaml" --data "data/${task}_demos" \
-        --out "$run" --set train.threads="$THREADS" $resume
+        --out "$run" --set train.threads="$THREADS" --set train.steps="$STEPS" $resume
     fi
     for split in train test; do
       out=results/eval/$task${variant}_$split

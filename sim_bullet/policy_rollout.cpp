@@ -130,6 +130,8 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
   PolicyEpisode ep;
   ep.seed = seed;
   ep.instance = task.randomization().instance;
+  ep.object_xy = task.randomization().object_xy;
+  ep.object_yaw = task.randomization().object_yaw;
   const Eigen::Isometry3d tcp0 = task.controller().tcp_pose();
   Action10 hold = make_action(tcp0.translation(), tcp0.linear(), task.robot().gripper_width());
   std::vector<Action10> plan(static_cast<std::size_t>(n_act));
@@ -203,7 +205,9 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
       ++ep.failed_steps;
     }
     task.step(hold);
-    stable = task.success() ? stable + 1 : 0;
+    const bool ok = task.success();
+    if (ok && ep.first_success_step < 0) ep.first_success_step = task.steps_taken();
+    stable = ok ? stable + 1 : 0;
     if (options_.stable_success_steps > 0 && stable >= options_.stable_success_steps) break;
   }
   ep.steps = task.steps_taken();

@@ -15,6 +15,7 @@
 // held for that many consecutive steps (faster, slightly more lenient).
 // Noise seed of the chunk at step t: seed * 1009 + t, so a (policy, seed) pair gives the same
 // episode on every run and thread count.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -48,7 +49,10 @@ struct StageTimes {
 struct PolicyEpisode {
   std::uint64_t seed = 0;
   std::string instance;
+  std::array<double, 2> object_xy = {0.0, 0.0};  // what reset drew (for failure analysis)
+  double object_yaw = 0.0;
   bool success = false;
+  int first_success_step = -1;  // first step after which success() held; -1: never
   int steps = 0;
   int chunks = 0;
   int failed_steps = 0;  // perception or policy errors (the arm held)

@@ -70,10 +70,17 @@ TEST(PolicyRollout, SameSeedSameEpisodeOnAnyThreadCount) {
   EXPECT_EQ(e1.failed_steps, 0) << e1.first_error;
   EXPECT_EQ(e1.times.field.size(), 5u);  // frames 0, 7, 8, 15, 16
   ASSERT_FALSE(e1.first_field.empty());
+  // The episode reports what reset drew (eval.json's failure analysis reads it).
+  EXPECT_EQ(e1.object_xy, a.task().randomization().object_xy);
+  EXPECT_EQ(e1.object_yaw, a.task().randomization().object_yaw);
+  // A random policy does not lift the pencil in 20 steps.
+  EXPECT_FALSE(e1.success);
+  EXPECT_EQ(e1.first_success_step, -1);
   for (const PolicyEpisode* e : {&e2, &e3}) {
     EXPECT_EQ(e->steps, e1.steps);
     EXPECT_EQ(e->success, e1.success);
     EXPECT_EQ(e->instance, e1.instance);
+    EXPECT_EQ(e->object_yaw, e1.object_yaw);
     EXPECT_EQ(e->first_field, e1.first_field);
   }
   EXPECT_EQ(q1, q2);

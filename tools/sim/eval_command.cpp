@@ -35,7 +35,7 @@ namespace fs = std::filesystem;
 struct EvalArgs {
   std::string policy, task, split = "test", out, shard = "0/1";
   std::int64_t episodes = 50, seed_start = 100000;
-  int videos = 3, threads = 0, video_view = 2, stop_on_success = 0;
+  int videos = 3, threads = 0, video_view = 2, stop_on_success = 0, action_steps = 0;
 };
 
 struct Wilson {
@@ -68,7 +68,7 @@ void run_eval(const EvalArgs& a) {
   parse_shard(a.shard, shard_k, shard_n);
   require_writable_dir(a.out);
 
-  PolicyBundle bundle = load_policy_bundle(a.policy, a.threads);
+  PolicyBundle bundle = load_policy_bundle(a.policy, a.threads, a.action_steps);
   const TaskConfig& tc = bundle.task;
   const std::string task = a.task.empty() ? tc.task : a.task;
   if (task != tc.task) {
@@ -152,7 +152,10 @@ void run_eval(const EvalArgs& a) {
     }
     episodes.push_back({{"seed", seed},
                         {"instance", ep.instance},
+                        {"object_xy", ep.object_xy},
+                        {"object_yaw", ep.object_yaw},
                         {"success", ep.success},
+                        {"first_success_step", ep.first_success_step},
                         {"steps", ep.steps},
                         {"chunks", ep.chunks},
                         {"failed_steps", ep.failed_steps},
@@ -190,6 +193,7 @@ void run_eval(const EvalArgs& a) {
                                    {"denoise", stage(all.denoise)},
                                    {"policy_step", stage(policy_ms)}}},
                                  {"threads", tc.policy.threads},
+                                 {"n_action_steps", tc.policy.n_action_steps},
                                  {"stop_on_success", a.stop_on_success},
                                  {"wall_s", wall_s},
                                  {"runs", episodes}};
@@ -199,7 +203,9 @@ void run_eval(const EvalArgs& a) {
   char line[512];
   md << "# Evaluation: " << task << ", " << a.split << " instances\n\n";
   md << "Policy `" << a.policy << "`, backbone **" << label << "**, seeds " << a.seed_start << " - "
-     << (a.seed_start + a.episodes - 1) << " (shard " << a.shard << ").\n\n";
+     << (a.seed_start + a.episodes - 1) << " (shard " << a.shard << "); "
+     << tc.policy.n_action_steps << " of each chunk's " << tc.policy.horizon
+     << " actions executed.\n\n";
   std::snprintf(line, sizeof line,
                 "**Success: %lld / %lld = %.1f %%** (95 %% Wilson interval %.1f - %.1f %%); "
                 "%lld failed steps; wall time %.0f s.\n\n",
@@ -257,6 +263,9 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--video-view", a->video_view, "Camera index of the videos (0-3)")
       ->capture_default_str();
   cmd->add_option("--threads", a->threads, "Policy threads (default: the policy config's)");
+  cmd->add_option("--action-steps", a->action_steps,
+                  "Rows of each chunk executed before the next sample (default: the policy's "
+                  "n_action_steps; the weights do not depend on it)");
   cmd->add_option("--stop-on-success", a->stop_on_success,
                   "End an episode once success has held this many steps (0: run all 400 steps "
                   "and judge the final state, as spec §7)")

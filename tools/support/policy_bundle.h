@@ -18,7 +18,9 @@ struct PolicyBundle {
 };
 
 // InitError naming the file: unreadable, no task config in the metadata, or weights that do
-// not match it. `threads` > 0 replaces policy.threads.
-PolicyBundle load_policy_bundle(const std::string& path, int threads = 0);
+// not match it. `threads` > 0 replaces policy.threads; `action_steps` > 0 replaces
+// policy.n_action_steps (how many rows of each chunk run before the next one is sampled: an
+// inference-time choice, the weights do not depend on it; validated against the horizon).
+PolicyBundle load_policy_bundle(const std::string& path, int threads = 0, int action_steps = 0);
 
 }  // namespace gendp::tools
