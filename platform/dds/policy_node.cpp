@@ -156,7 +156,10 @@ NodeStep PolicyNode::step(double wall_now) {
     stamps_[i] = required_[i]->stamp;
     if (std::isfinite(stamps_[i]) && stamps_[i] > newest) newest = stamps_[i];
   }
-  if (!(newest > last_instant_)) return NodeStep::kNothingNew;
+  // A restarted robot clock: every stream has gone back by more than the episode gap.
+  const bool restarted = episode_ >= 0 && newest < last_instant_ - config_.episode_gap_s;
+  if (!(newest > last_instant_) && !restarted) return NodeStep::kNothingNew;
+  if (restarted) pending_open_ = false;
   NodeStep out = NodeStep::kWaiting;
   if (pending_open_ && newest > pending_ + config_.sync.max_skew_s) {
     // A newer instant started before the pending one completed: the pending one is skipped.
@@ -178,8 +181,19 @@ NodeStep PolicyNode::step(double wall_now) {
   return out;
 }
 
+void PolicyNode::begin_episode(double instant) {
+  ++episode_;
+  episode_start_ = instant;
+  history_count_ = 0;
+  have_plan_ = false;
+  plan_offset_ = 0;
+}
+
 void PolicyNode::evaluate(double instant, double /*wall_now*/, NodeStep& out) {
   pending_open_ = false;
+  if (episode_ < 0 || std::fabs(instant - last_instant_) > config_.episode_gap_s) {
+    begin_episode(instant);
+  }
   last_instant_ = instant;
   SyncDecision d = check_views(stamps_, instant, config_.sync);
   if (d.result == SyncResult::kOk && !cameras_ready()) {
@@ -233,8 +247,11 @@ NodeStep PolicyNode::run_step(double instant) {
     std::vector<const float*> frames;
     for (const auto& f : history_) frames.push_back(f.data());
     const auto t2 = clock::now();
-    const StepStatus ps =
-        policy_step(model_, data_, frames, config_.seed + policy_steps_, executor_);
+    const auto step_index = static_cast<std::uint64_t>(
+        std::llround((instant - episode_start_) / config_.step_period_s));
+    const std::uint64_t noise_seed =
+        (config_.seed + static_cast<std::uint64_t>(episode_)) * 1009 + step_index;
+    const StepStatus ps = policy_step(model_, data_, frames, noise_seed, executor_);
     last_policy_ms_ = std::chrono::duration<double, std::milli>(clock::now() - t2).count();
     if (!ps.ok()) {
       ++errors_;

@@ -15,6 +15,13 @@
 // Chunks: a policy step's n_action_steps rows are published with execution_start = the
 // instant; each following used instant republishes the rows still due (a new sequence id:
 // the arm's watchdog is fed every instant) until the next replan.
+//
+// Episodes: an instant more than episode_gap_s after the previous one, or more than that
+// before it (the robot side restarted its clock), starts a new episode: the frame history
+// and the plan are dropped (a stale plan or frame of the last episode is never used) and the
+// step index restarts at 0. Step noise follows gendp eval's rule, (seed + episode) * 1009 +
+// step index, so a twin-node run of seeds seed, seed + 1, ... samples the same noise as the
+// in-process evaluation of those seeds.
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -43,7 +50,8 @@ struct PolicyNodeConfig {
   double grace_s = 0.05;
   int replan_every = 0;  // 0: the policy's n_action_steps
   double step_period_s = 0.1;
-  std::uint64_t seed = 0;
+  double episode_gap_s = 1.0;  // a jump of the instants by more than this: a new episode
+  std::uint64_t seed = 0;      // the first episode's seed (step noise: see above)
 };
 
 enum class NodeStep { kNothingNew, kWaiting, kSkipped, kPublished, kFieldError, kPolicyError };
@@ -64,6 +72,7 @@ class PolicyNode {
   const RejectCounts& reject_counts() const { return rejects_; }
   std::int64_t chunks_published() const { return chunks_; }
   std::int64_t policy_steps() const { return policy_steps_; }
+  std::int64_t episodes() const { return episode_ + 1; }
   std::int64_t errors() const { return errors_; }
   bool cameras_ready() const;
   double last_policy_ms() const { return last_policy_ms_; }
@@ -74,6 +83,7 @@ class PolicyNode {
   struct Stream;
   struct View;
   void evaluate(double instant, double wall_now, NodeStep& out);
+  void begin_episode(double instant);
   NodeStep run_step(double instant);
 
   PolicyNodeConfig config_;
@@ -95,6 +105,8 @@ class PolicyNode {
   ActionChunkMessage out_;
   std::uint64_t sequence_ = 0;
   double last_instant_ = -1e300, pending_ = -1e300, pending_since_ = 0.0;
+  double episode_start_ = 0.0;
+  std::int64_t episode_ = -1;
   bool pending_open_ = false;
   SyncCounts sync_;
   RejectCounts rejects_;

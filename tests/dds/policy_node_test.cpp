@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <optional>
 #include <random>
 
 #include "core/robot_model.h"
@@ -119,6 +120,106 @@ TEST(DdsPolicyNode, TwentyPercentDroppedImagesAreSkippedStepsAndThePolicyKeepsRu
   EXPECT_EQ(node.errors(), 0);
   EXPECT_GT(received, 0);
   std::filesystem::remove(weights);
+}
+
+// One node run over the given instants (stamp, joint positions) of the synthetic scene, on
+// its own domain; returns the chunk published for each instant (every instant is complete).
+std::vector<ActionChunk> run_node(std::uint32_t domain_id, std::uint64_t seed,
+                                  const std::vector<std::pair<double, std::vector<double>>>& at) {
+  DdsDomain domain(domain_id, loopback_config_xml());
+  DdsParticipant cameras_side(domain_id), policy_side(domain_id), arm_side(domain_id);
+  ::gendp::test::FieldScene scene;
+  RobotSet robots = ::gendp::test::panda_robot_set(Eigen::Vector3d(0.45, 0.05, 0.03));
+  ObservationPipelineConfig pc;
+  pc.field = ::gendp::test::scene_config(scene, 300, 50, 0, 8, 12, 16);
+  pc.gripper.num_points = 50;
+  pc.robot_cloud.total_points = 1000;
+  ObservationPipeline pipeline(pc, robots, nullptr, {});
+  const PolicyConfig cfg = tiny_policy();
+  const std::string weights = (std::filesystem::temp_directory_path() /
+                               ("gendp_dds_episode_test_" + std::to_string(domain_id)))
+                                  .string();
+  ::gendp::test::write_random_policy(cfg, weights, 11);
+  const auto model = PolicyModel::load(weights, cfg);
+  std::filesystem::remove(weights);
+  PolicyData data(*model);
+  SerialExecutor exec;
+  PolicyNodeConfig nc;
+  nc.views = pc.field.views;
+  nc.height = scene.height;
+  nc.width = scene.width;
+  nc.joint_dof = 8;
+  nc.seed = seed;
+  PolicyNode node(policy_side, nc, pipeline, *model, data, exec);
+  DdsReader<ActionChunkMsg> chunks(arm_side, kActionChunkTopic, action_qos());
+  test::SceneCameraSide cameras(cameras_side, nc.views, scene);
+  std::vector<ActionChunk> out;
+  if (!cameras.wait_for_node(5.0)) return out;
+  const double ready_end = steady_seconds() + 5.0;
+  while (!node.cameras_ready() && steady_seconds() < ready_end) {
+    node.poll();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  for (auto [stamp, q] : at) {
+    for (std::size_t v = 0; v < nc.views.size(); ++v) {
+      cameras.write_color(v, stamp);
+      cameras.write_depth(v, stamp);
+    }
+    cameras.write_joints(stamp, q);
+    const std::int64_t before = node.chunks_published();
+    const double end = steady_seconds() + 5.0;
+    while (node.chunks_published() == before && steady_seconds() < end) {
+      node.poll();
+      node.step(steady_seconds());
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    std::optional<ActionChunk> got;
+    const double take_end = steady_seconds() + 2.0;
+    while (!got && steady_seconds() < take_end) {
+      chunks.wait(0.01);
+      chunks.take(
+          [&](const ActionChunkMsg& m, const dds_sample_info_t&) { got = decode_action_chunk(m); });
+    }
+    if (!got) return out;
+    out.push_back(*got);
+  }
+  return out;
+}
+
+// Episodes: a jump of the instants starts a new one. Its chunks must be those of a fresh node
+// started on that episode with the next seed: no frame or plan row of the last episode is
+// used, the step index restarts, and the noise follows (seed + episode) * 1009 + step.
+TEST(DdsPolicyNode, AJumpOfTheInstantsStartsAFreshEpisodeWithTheNextSeed) {
+  std::vector<double> q1(::gendp::test::kPandaReady.begin(), ::gendp::test::kPandaReady.end());
+  std::vector<double> q2 = q1;
+  q2[0] += 0.3;  // the second episode starts elsewhere: the last frame of the first differs
+  std::vector<std::pair<double, std::vector<double>>> both, second;
+  for (int k = 0; k < 5; ++k) both.push_back({0.1 * k, q1});  // ends mid-plan (8 rows)
+  for (int k = 0; k < 10; ++k) {
+    both.push_back({1000.0 + 0.1 * k, q2});
+    second.push_back({1000.0 + 0.1 * k, q2});
+  }
+  const std::vector<ActionChunk> a = run_node(115, 40, both);
+  const std::vector<ActionChunk> b = run_node(116, 41, second);
+  ASSERT_EQ(a.size(), both.size());
+  ASSERT_EQ(b.size(), second.size());
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    const ActionChunk& x = a[5 + k];
+    const ActionChunk& y = b[k];
+    ASSERT_EQ(x.horizon, y.horizon) << "instant " << k;
+    ASSERT_EQ(x.steps.size(), y.steps.size());
+    for (std::size_t i = 0; i < x.steps.size(); ++i) {
+      EXPECT_EQ(x.steps[i].position, y.steps[i].position) << "instant " << k << " row " << i;
+      EXPECT_EQ(x.steps[i].orientation_xyzw, y.steps[i].orientation_xyzw);
+    }
+  }
+  // The noise seed matters, so the equality above is not automatic: the same episode with
+  // the first episode's seed samples other chunks.
+  const std::vector<ActionChunk> c = run_node(117, 40, second);
+  ASSERT_FALSE(c.empty());
+  EXPECT_NE(c[0].steps[0].position, b[0].steps[0].position);
+  // Without the reset the second episode would start with 3 rows left of the first's plan.
+  EXPECT_EQ(a[5].horizon, a[0].horizon);
 }
 
 }  // namespace

@@ -154,7 +154,9 @@ void register_deploy_command(CLI::App& app) {
   cmd->add_option("--max-skew-ms", args->max_skew_ms, "views further apart are not used");
   cmd->add_option("--max-age-ms", args->max_age_ms, "views older than this are not used");
   cmd->add_option("--wait", args->wait_s, "seconds to wait for the robot base pose");
-  cmd->add_option("--seed", args->seed, "noise seed of the first policy step");
+  cmd->add_option("--seed", args->seed,
+                  "the first episode's seed: step noise (seed + episode) * 1009 + step index, as "
+                  "gendp eval (run the twin-node with the same --seed)");
   cmd->add_option("--threads", args->threads,
                   "policy / pipeline threads (default: the config's policy.threads)");
   cmd->add_option("--joint-states", args->joint_states,
