@@ -207,6 +207,15 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
     task.step(hold);
     const bool ok = task.success();
     if (ok && ep.first_success_step < 0) ep.first_success_step = task.steps_taken();
+    {
+      const Eigen::Vector3d tcp = task.controller().tcp_pose().translation();
+      const BodyPose obj = task.scene().pose(task.objects().front().second);
+      ep.trace.push_back({static_cast<float>(tcp.x()), static_cast<float>(tcp.y()),
+                          static_cast<float>(tcp.z()),
+                          static_cast<float>(task.robot().gripper_width()),
+                          static_cast<float>(obj.position[0]), static_cast<float>(obj.position[1]),
+                          static_cast<float>(obj.position[2]), ok ? 1.0f : 0.0f});
+    }
     stable = ok ? stable + 1 : 0;
     if (options_.stable_success_steps > 0 && stable >= options_.stable_success_steps) break;
   }

@@ -58,6 +58,9 @@ struct PolicyEpisode {
   int failed_steps = 0;  // perception or policy errors (the arm held)
   std::string first_error;
   StageTimes times;
+  // Per step, after it: TCP xyz, gripper width, the manipulated object's xyz (the task's first
+  // object), success() (failure analysis: where the object went; a few KB per episode).
+  std::vector<std::array<float, 8>> trace;
   std::vector<std::vector<std::uint8_t>> video;  // per step: height x width x 3 RGB
   int video_height = 0, video_width = 0;
   std::vector<float> first_field;                       // (3 + S) x N of frame 0

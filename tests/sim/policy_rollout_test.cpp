@@ -76,11 +76,17 @@ TEST(PolicyRollout, SameSeedSameEpisodeOnAnyThreadCount) {
   // A random policy does not lift the pencil in 20 steps.
   EXPECT_FALSE(e1.success);
   EXPECT_EQ(e1.first_success_step, -1);
+  // The trace has one row per step; its object column is the pencil (on the table, still).
+  ASSERT_EQ(e1.trace.size(), 20u);
+  EXPECT_NEAR(e1.trace.front()[4], e1.object_xy[0], 0.02);
+  EXPECT_NEAR(e1.trace.front()[5], e1.object_xy[1], 0.02);
+  EXPECT_EQ(e1.trace.back()[7], 0.0f);
   for (const PolicyEpisode* e : {&e2, &e3}) {
     EXPECT_EQ(e->steps, e1.steps);
     EXPECT_EQ(e->success, e1.success);
     EXPECT_EQ(e->instance, e1.instance);
     EXPECT_EQ(e->object_yaw, e1.object_yaw);
+    EXPECT_EQ(e->trace, e1.trace);
     EXPECT_EQ(e->first_field, e1.first_field);
   }
   EXPECT_EQ(q1, q2);

@@ -4,7 +4,7 @@
 // ObservationPipeline + policy_step), success per the seed's criteria (spec §7), the success
 // rate with a 95 % Wilson interval, a per-instance breakdown, per-stage latency p50/p99, the
 // first K rollouts as videos and the first episode's semantic-field pictures.
-// Writes DIR/eval.json, DIR/eval.md, DIR/videos/episode_<seed>.mp4, DIR/field/.
+// Writes DIR/eval.json, DIR/eval.md, DIR/videos/episode_<seed>.mp4, DIR/traces/, DIR/field/.
 // Seeds S .. S + N - 1 (this shard's share: index i with i % n == k). Demonstrations use
 // seeds from 0 (gendp collect); evaluate on seeds far from them (the README uses 100000+).
 #include <CLI/CLI.hpp>
@@ -35,7 +35,7 @@ namespace fs = std::filesystem;
 struct EvalArgs {
   std::string policy, task, split = "test", out, shard = "0/1";
   std::int64_t episodes = 50, seed_start = 100000;
-  int videos = 3, threads = 0, video_view = 2, stop_on_success = 0, action_steps = 0;
+  int videos = 3, traces = 3, threads = 0, video_view = 2, stop_on_success = 0, action_steps = 0;
 };
 
 struct Wilson {
@@ -140,6 +140,21 @@ void run_eval(const EvalArgs& a) {
       write_contact_sheet(video.substr(0, video.size() - 4) + "_sheet.png", ep.video,
                           ep.video_height, ep.video_width);
     }
+    std::string trace;
+    if (runs <= a.traces) {
+      fs::create_directories(fs::path(a.out) / "traces");
+      trace = (fs::path(a.out) / "traces" / ("episode_" + std::to_string(seed) + ".csv")).string();
+      std::ofstream f(trace);
+      f << "step,tcp_x,tcp_y,tcp_z,gripper_width,object_x,object_y,object_z,success\n";
+      for (std::size_t k = 0; k < ep.trace.size(); ++k) {
+        const auto& r = ep.trace[k];
+        char line[256];
+        std::snprintf(line, sizeof line, "%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d\n", k + 1, r[0],
+                      r[1], r[2], r[3], r[4], r[5], r[6], static_cast<int>(r[7]));
+        f << line;
+      }
+      if (!f) throw InitError("eval: cannot write '" + trace + "'");
+    }
     if (runs == 1 && !ep.first_field.empty()) {
       std::vector<PictureView> pics;
       const auto& cams = rollout.cameras();
@@ -160,7 +175,8 @@ void run_eval(const EvalArgs& a) {
                         {"chunks", ep.chunks},
                         {"failed_steps", ep.failed_steps},
                         {"first_error", ep.first_error},
-                        {"video", video}});
+                        {"video", video},
+                        {"trace", trace}});
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -259,6 +275,10 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "Output folder: eval.json, eval.md, videos/, field/")
       ->required();
   cmd->add_option("--videos", a->videos, "Write videos of the first K rollouts")
+      ->capture_default_str();
+  cmd->add_option("--traces", a->traces,
+                  "Write per-step CSV traces (TCP, gripper, object position, success) of the "
+                  "first K rollouts to <out>/traces/")
       ->capture_default_str();
   cmd->add_option("--video-view", a->video_view, "Camera index of the videos (0-3)")
       ->capture_default_str();
