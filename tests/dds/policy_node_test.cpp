@@ -30,32 +30,45 @@ PolicyConfig tiny_policy() {
   return c;
 }
 
+// Perception + policy, as `gendp deploy` builds them (small sizes), on the synthetic scene.
+struct PolicySide {
+  ::gendp::test::FieldScene scene;
+  RobotSet robots = ::gendp::test::panda_robot_set(Eigen::Vector3d(0.45, 0.05, 0.03));
+  ObservationPipelineConfig pc = [this] {
+    ObservationPipelineConfig c;
+    c.field = ::gendp::test::scene_config(scene, 300, 50, 0, 8, 12, 16);
+    c.gripper.num_points = 50;
+    c.robot_cloud.total_points = 1000;
+    return c;
+  }();
+  ObservationPipeline pipeline{pc, robots, nullptr, {}};
+  std::unique_ptr<const PolicyModel> model;
+  std::unique_ptr<PolicyData> data;
+  SerialExecutor exec;
+  PolicyNodeConfig nc;
+  explicit PolicySide(const std::string& name) {
+    const PolicyConfig cfg = tiny_policy();
+    const std::string weights = (std::filesystem::temp_directory_path() / name).string();
+    ::gendp::test::write_random_policy(cfg, weights, 11);
+    model = PolicyModel::load(weights, cfg);
+    std::filesystem::remove(weights);
+    data = std::make_unique<PolicyData>(*model);
+    nc.views = pc.field.views;
+    nc.height = scene.height;
+    nc.width = scene.width;
+    nc.joint_dof = 8;
+  }
+  PolicyNode node(const DdsParticipant& p) { return {p, nc, pipeline, *model, *data, exec}; }
+};
+
 TEST(DdsPolicyNode, TwentyPercentDroppedImagesAreSkippedStepsAndThePolicyKeepsRunning) {
   constexpr std::uint32_t kDomain = 114;
   DdsDomain domain(kDomain, loopback_config_xml());
   DdsParticipant cameras_side(kDomain), policy_side(kDomain), arm_side(kDomain);
-
-  // Perception + policy, as `gendp deploy` builds them (small sizes).
-  ::gendp::test::FieldScene scene;
-  RobotSet robots = ::gendp::test::panda_robot_set(Eigen::Vector3d(0.45, 0.05, 0.03));
-  ObservationPipelineConfig pc;
-  pc.field = ::gendp::test::scene_config(scene, 300, 50, 0, 8, 12, 16);
-  pc.gripper.num_points = 50;
-  pc.robot_cloud.total_points = 1000;
-  ObservationPipeline pipeline(pc, robots, nullptr, {});
-  const PolicyConfig cfg = tiny_policy();
-  const std::string weights =
-      (std::filesystem::temp_directory_path() / "gendp_dds_policy_node_test.safetensors").string();
-  ::gendp::test::write_random_policy(cfg, weights, 11);
-  const auto model = PolicyModel::load(weights, cfg);
-  PolicyData data(*model);
-  SerialExecutor exec;
-  PolicyNodeConfig nc;
-  nc.views = pc.field.views;
-  nc.height = scene.height;
-  nc.width = scene.width;
-  nc.joint_dof = 8;
-  PolicyNode node(policy_side, nc, pipeline, *model, data, exec);
+  PolicySide side("gendp_dds_policy_node_test.safetensors");
+  const auto& scene = side.scene;
+  const PolicyNodeConfig& nc = side.nc;
+  PolicyNode node = side.node(policy_side);
   DdsReader<ActionChunkMsg> chunks(arm_side, kActionChunkTopic, action_qos());
 
   // The camera side.
@@ -119,7 +132,6 @@ TEST(DdsPolicyNode, TwentyPercentDroppedImagesAreSkippedStepsAndThePolicyKeepsRu
   EXPECT_GE(node.policy_steps(), 1);
   EXPECT_EQ(node.errors(), 0);
   EXPECT_GT(received, 0);
-  std::filesystem::remove(weights);
 }
 
 // One node run over the given instants (stamp, joint positions) of the synthetic scene, on
@@ -128,29 +140,11 @@ std::vector<ActionChunk> run_node(std::uint32_t domain_id, std::uint64_t seed,
                                   const std::vector<std::pair<double, std::vector<double>>>& at) {
   DdsDomain domain(domain_id, loopback_config_xml());
   DdsParticipant cameras_side(domain_id), policy_side(domain_id), arm_side(domain_id);
-  ::gendp::test::FieldScene scene;
-  RobotSet robots = ::gendp::test::panda_robot_set(Eigen::Vector3d(0.45, 0.05, 0.03));
-  ObservationPipelineConfig pc;
-  pc.field = ::gendp::test::scene_config(scene, 300, 50, 0, 8, 12, 16);
-  pc.gripper.num_points = 50;
-  pc.robot_cloud.total_points = 1000;
-  ObservationPipeline pipeline(pc, robots, nullptr, {});
-  const PolicyConfig cfg = tiny_policy();
-  const std::string weights = (std::filesystem::temp_directory_path() /
-                               ("gendp_dds_episode_test_" + std::to_string(domain_id)))
-                                  .string();
-  ::gendp::test::write_random_policy(cfg, weights, 11);
-  const auto model = PolicyModel::load(weights, cfg);
-  std::filesystem::remove(weights);
-  PolicyData data(*model);
-  SerialExecutor exec;
-  PolicyNodeConfig nc;
-  nc.views = pc.field.views;
-  nc.height = scene.height;
-  nc.width = scene.width;
-  nc.joint_dof = 8;
-  nc.seed = seed;
-  PolicyNode node(policy_side, nc, pipeline, *model, data, exec);
+  PolicySide side("gendp_dds_episode_test_" + std::to_string(domain_id));
+  side.nc.seed = seed;
+  const auto& scene = side.scene;
+  const PolicyNodeConfig& nc = side.nc;
+  PolicyNode node = side.node(policy_side);
   DdsReader<ActionChunkMsg> chunks(arm_side, kActionChunkTopic, action_qos());
   test::SceneCameraSide cameras(cameras_side, nc.views, scene);
   std::vector<ActionChunk> out;
