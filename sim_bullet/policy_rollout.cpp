@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "core/arm_pose_command.h"
 #include "core/init_error.h"
 #include "core/robot_model.h"
 #include "sim_bullet/arm_controller.h"
@@ -190,9 +191,8 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
           const auto rows = data_->execute_decoded();
           for (int k = 0; k < n_act; ++k) {
             const ArmAction& a = rows[static_cast<std::size_t>(k)];
-            Eigen::Matrix3d rot;
-            for (int i = 0; i < 3; ++i)
-              for (int c = 0; c < 3; ++c) rot(i, c) = a.rotation[3 * i + c];
+            // The pose as an arm command carries it (unit quaternion), as over DDS.
+            const Eigen::Matrix3d rot = command_rotation(command_quaternion_xyzw(a));
             plan[static_cast<std::size_t>(k)] =
                 make_action(Eigen::Vector3d(a.xyz[0], a.xyz[1], a.xyz[2]), rot, a.gripper);
           }

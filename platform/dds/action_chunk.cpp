@@ -3,6 +3,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "core/arm_pose_command.h"
+
 namespace gendp::dds {
 
 int ActionChunk::step_at(double t) const {
@@ -13,23 +15,15 @@ int ActionChunk::step_at(double t) const {
 }
 
 ArmTarget to_arm_target(const ArmAction& a) {
-  Eigen::Matrix3d r;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) r(i, j) = a.rotation[3 * i + j];
-  }
-  const Eigen::Quaterniond q(r);
   ArmTarget t;
   t.position = {a.xyz[0], a.xyz[1], a.xyz[2]};
-  const Eigen::Quaterniond n = q.normalized();
-  t.orientation_xyzw = {n.x(), n.y(), n.z(), n.w()};
+  t.orientation_xyzw = command_quaternion_xyzw(a);
   t.gripper = a.gripper;
   return t;
 }
 
 std::array<double, 10> to_action10(const ArmTarget& t) {
-  const Eigen::Quaterniond q(t.orientation_xyzw[3], t.orientation_xyzw[0], t.orientation_xyzw[1],
-                             t.orientation_xyzw[2]);
-  const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
+  const Eigen::Matrix3d r = command_rotation(t.orientation_xyzw);
   return {t.position[0], t.position[1], t.position[2], r(0, 0), r(1, 0),
           r(2, 0),       r(0, 1),       r(1, 1),       r(2, 1), t.gripper};
 }

@@ -202,6 +202,8 @@ TwinEpisodeResult TwinNode::run_episode(std::uint64_t seed, int episode_index,
   r.watchdog_holds = bridge.watchdog_holds() - holds0;
   r.max_hold_latency_s = bridge.max_hold_latency_s();
   r.chunk_counts = bridge.counts().report();
+  const auto q = task.robot().arm_positions();
+  r.final_arm_positions.assign(q.begin(), q.end());
   return r;
 }
 

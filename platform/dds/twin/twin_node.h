@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "platform/dds/arm_bridge.h"
 #include "platform/dds/dds_participant.h"
@@ -35,8 +36,9 @@ struct TwinEpisodeResult {
   bool success = false;
   int steps = 0;
   std::int64_t executed = 0, held = 0, watchdog_holds = 0;
-  double max_hold_latency_s = 0.0;  // last valid chunk -> the tick that held (wall time)
-  std::string chunk_counts;         // RejectCounts::report()
+  double max_hold_latency_s = 0.0;          // last valid chunk -> the tick that held (wall time)
+  std::string chunk_counts;                 // RejectCounts::report()
+  std::vector<double> final_arm_positions;  // the arm's joints after the last step
 };
 
 class TwinNode {
