@@ -56,11 +56,16 @@ for task in $TASKS; do
       timed train "$GENDP" train --config "configs/$task$variant.yaml" --data "data/${task}_demos" \
         --out "$run" --set train.threads="$THREADS" --set train.steps="$STEPS" $resume
     fi
+    # The F16 file is what the table evaluates, so every number is a bundled file's; Ours is
+    # committed (policies/<task>.safetensors), the ablation's stays in its run folder.
+    bundled=policies/$task.safetensors
+    [ -n "$variant" ] && bundled=$run/policy_f16.safetensors
+    [ -f "$bundled" ] || "$GENDP" bundle --policy "$run/policy.safetensors" --out "$bundled"
     for split in train test; do
       out=results/eval/$task${variant}_$split
       seed=$([ "$split" = train ] && echo 100000 || echo 200000)
       if [ ! -f "$out/eval.json" ]; then
-        timed eval "$GENDP" eval --policy "$run/policy.safetensors" --split "$split" \
+        timed eval "$GENDP" eval --policy "$bundled" --split "$split" \
           --episodes "$EPISODES_EVAL" --seed-start "$seed" --videos 1 --out "$out"
       fi
     done
