@@ -18,6 +18,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "core/init_error.h"
 #include "platform/thread_pool.h"
@@ -36,6 +37,7 @@ struct EvalArgs {
   std::string policy, task, split = "test", out, shard = "0/1";
   std::int64_t episodes = 50, seed_start = 100000;
   int videos = 3, traces = 3, threads = 0, video_view = 2, stop_on_success = 0, action_steps = 0;
+  std::vector<std::string> overrides;
 };
 
 struct Wilson {
@@ -68,13 +70,16 @@ void run_eval(const EvalArgs& a) {
   parse_shard(a.shard, shard_k, shard_n);
   require_writable_dir(a.out);
 
-  PolicyBundle bundle = load_policy_bundle(a.policy, a.threads, a.action_steps);
+  PolicyBundle bundle = load_policy_bundle(a.policy, a.threads, a.action_steps, a.overrides);
   const TaskConfig& tc = bundle.task;
   const std::string task = a.task.empty() ? tc.task : a.task;
   if (task != tc.task) {
     throw InitError("--task " + task + ": policy '" + a.policy + "' was trained for '" + tc.task +
                     "'");
   }
+  const std::string sampler =
+      std::string(tc.policy.diffusion.sampler == SamplerKind::kDdim ? "DDIM-" : "DDPM-") +
+      std::to_string(tc.policy.diffusion.num_inference_steps);
   BackboneInstance backbone;
   if (tc.backbone) backbone = tc.make_backbone();
   ThreadPool pool(tc.policy.threads);
@@ -88,13 +93,8 @@ void run_eval(const EvalArgs& a) {
   sim::PolicyRollout rollout(task, twin, *bundle.model, tc.field.pipeline, backbone.backbone.get(),
                              tc.refs, pool, opt);
   const std::string label = tc.backbone_label();
-  std::printf("eval %s (%s split) with %s: backbone %s, %s-%d, %d thread(s)\n", task.c_str(),
-              a.split.c_str(), a.policy.c_str(), label.c_str(),
-              tc.policy.diffusion.sampler == SamplerKind::kDdim ? "DDIM" : "DDPM",
-              tc.policy.diffusion.sampler == SamplerKind::kDdim
-                  ? tc.policy.diffusion.num_inference_steps
-                  : tc.policy.diffusion.num_train_timesteps,
-              tc.policy.threads);
+  std::printf("eval %s (%s split) with %s: backbone %s, %s, %d thread(s)\n", task.c_str(),
+              a.split.c_str(), a.policy.c_str(), label.c_str(), sampler.c_str(), tc.policy.threads);
 
   nlohmann::json episodes = nlohmann::json::array();
   std::map<std::string, std::pair<int, int>> per_instance;  // instance -> (successes, runs)
@@ -210,6 +210,8 @@ void run_eval(const EvalArgs& a) {
                                    {"policy_step", stage(policy_ms)}}},
                                  {"threads", tc.policy.threads},
                                  {"n_action_steps", tc.policy.n_action_steps},
+                                 {"sampler", sampler},
+                                 {"overrides", a.overrides},
                                  {"stop_on_success", a.stop_on_success},
                                  {"wall_s", wall_s},
                                  {"runs", episodes}};
@@ -219,9 +221,17 @@ void run_eval(const EvalArgs& a) {
   char line[512];
   md << "# Evaluation: " << task << ", " << a.split << " instances\n\n";
   md << "Policy `" << a.policy << "`, backbone **" << label << "**, seeds " << a.seed_start << " - "
-     << (a.seed_start + a.episodes - 1) << " (shard " << a.shard << "); "
-     << tc.policy.n_action_steps << " of each chunk's " << tc.policy.horizon
-     << " actions executed.\n\n";
+     << (a.seed_start + a.episodes - 1) << " (shard " << a.shard << "); " << sampler << ", "
+     << tc.policy.n_action_steps << " of each chunk's " << tc.policy.horizon << " actions executed"
+     << (a.overrides.empty() ? std::string()
+                             : "; overrides: " +
+                                   [&] {
+                                     std::string o;
+                                     for (const auto& x : a.overrides)
+                                       o += (o.empty() ? "" : ", ") + x;
+                                     return o;
+                                   }())
+     << ".\n\n";
   std::snprintf(line, sizeof line,
                 "**Success: %lld / %lld = %.1f %%** (95 %% Wilson interval %.1f - %.1f %%); "
                 "%lld failed steps; wall time %.0f s.\n\n",
@@ -286,6 +296,9 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--action-steps", a->action_steps,
                   "Rows of each chunk executed before the next sample (default: the policy's "
                   "n_action_steps; the weights do not depend on it)");
+  cmd->add_option("--set", a->overrides,
+                  "key=value override of the policy file's task config, for inference-time keys "
+                  "(e.g. policy.diffusion.sampler=ddpm, policy.diffusion.num_inference_steps=10)");
   cmd->add_option("--stop-on-success", a->stop_on_success,
                   "End an episode once success has held this many steps (0: run all 400 steps "
                   "and judge the final state, as spec §7)")

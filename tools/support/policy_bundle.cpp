@@ -5,7 +5,8 @@
 
 namespace gendp::tools {
 
-PolicyBundle load_policy_bundle(const std::string& path, int threads, int action_steps) {
+PolicyBundle load_policy_bundle(const std::string& path, int threads, int action_steps,
+                                const std::vector<std::string>& overrides) {
   PolicyBundle b;
   b.path = path;
   {
@@ -15,7 +16,8 @@ PolicyBundle load_policy_bundle(const std::string& path, int threads, int action
       throw InitError("policy '" + path + "': no '" + std::string(kTaskConfigMetadataKey) +
                       "' metadata (not written by gendp train?)");
     }
-    b.task = task_config_from_text(it->second, path + " [" + kTaskConfigMetadataKey + "]");
+    b.task =
+        task_config_from_text(it->second, path + " [" + kTaskConfigMetadataKey + "]", overrides);
   }
   if (threads > 0) b.task.policy.threads = threads;
   if (action_steps > 0) b.task.policy.n_action_steps = action_steps;

@@ -5,6 +5,7 @@
 // alone, then load the runtime model against the policy section.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/policy.h"
 #include "support/task_config.h"
@@ -21,6 +22,10 @@ struct PolicyBundle {
 // not match it. `threads` > 0 replaces policy.threads; `action_steps` > 0 replaces
 // policy.n_action_steps (how many rows of each chunk run before the next one is sampled: an
 // inference-time choice, the weights do not depend on it; validated against the horizon).
-PolicyBundle load_policy_bundle(const std::string& path, int threads = 0, int action_steps = 0);
+// `overrides` (key=value, as train's --set) change the embedded task config before it is
+// resolved: inference-time keys such as policy.diffusion.sampler or
+// policy.diffusion.num_inference_steps (weights that no longer match are an InitError).
+PolicyBundle load_policy_bundle(const std::string& path, int threads = 0, int action_steps = 0,
+                                const std::vector<std::string>& overrides = {});
 
 }  // namespace gendp::tools

@@ -68,7 +68,8 @@ TaskConfig load_task_config(const std::string& path, const std::vector<std::stri
   return resolve(root, path);
 }
 
-TaskConfig task_config_from_text(const std::string& yaml_text, const std::string& source) {
+TaskConfig task_config_from_text(const std::string& yaml_text, const std::string& source,
+                                 const std::vector<std::string>& overrides) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -76,6 +77,7 @@ TaskConfig task_config_from_text(const std::string& yaml_text, const std::string
     throw InitError(source + ": embedded task config: " + e.msg);
   }
   if (!root.IsMap()) throw InitError(source + ": embedded task config is not a map");
+  apply_yaml_overrides(root, overrides, source);
   return resolve(root, source);
 }
 

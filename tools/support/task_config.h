@@ -34,7 +34,8 @@ struct TaskConfig {
 
 TaskConfig load_task_config(const std::string& path, const std::vector<std::string>& overrides);
 // From weight-file metadata written by policy_metadata() (the exact config of training).
-TaskConfig task_config_from_text(const std::string& yaml_text, const std::string& source);
+TaskConfig task_config_from_text(const std::string& yaml_text, const std::string& source,
+                                 const std::vector<std::string>& overrides = {});
 
 inline constexpr const char* kTaskConfigMetadataKey = "gendp.task_config";
 
