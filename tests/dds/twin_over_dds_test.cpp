@@ -15,6 +15,7 @@
 
 #include <filesystem>
 
+#include "core/init_error.h"
 #include "core/policy_weights.h"
 #include "platform/dds/twin/twin_node.h"
 #include "platform/thread_pool.h"
@@ -130,6 +131,44 @@ TEST(DdsTwinOverDds, DeployAgainstTheTwinNodeEndsWhereTheInProcessEvaluationEnds
     moved = std::max(moved, std::abs(q0[j] - expected[0][j]));
   EXPECT_GT(moved, 1e-3);
   if (!HasFailure()) std::filesystem::remove_all(dir);
+}
+
+// The eval / deploy loader's inference-time overrides: rows executed per chunk and keys of the
+// embedded task config; weights that no longer match stop the load naming the tensor.
+TEST(PolicyBundleOverrides, InferenceKeysChangeAndMismatchedWeightsAreInitErrors) {
+  const std::string root = ::gendp::test::repo_root();
+  const tools::TaskConfig task =
+      tools::load_task_config(root + "/configs/insert_pencil.yaml",
+                              {"robot.urdf=" + root + "/assets/robots/panda/panda.urdf",
+                               "refs=" + root + "/configs/refs/insert_pencil_twin_parts.npy"});
+  const auto dir = std::filesystem::temp_directory_path() / "gendp_policy_bundle_overrides";
+  std::filesystem::create_directories(dir);
+  const std::string weights = (dir / "policy.safetensors").string();
+  write_policy_weights(weights, task.policy, reachable_actions(),
+                       ::gendp::test::random_policy_tensors(task.policy, 3),
+                       task.policy_metadata());
+  const tools::PolicyBundle plain = tools::load_policy_bundle(weights);
+  EXPECT_EQ(plain.model->config().n_action_steps, 8);
+  EXPECT_EQ(plain.model->config().diffusion.sampler, SamplerKind::kDdim);
+  const tools::PolicyBundle b = tools::load_policy_bundle(
+      weights, 1, 4, {"policy.diffusion.sampler=ddpm", "policy.diffusion.num_inference_steps=100"});
+  EXPECT_EQ(b.model->config().n_action_steps, 4);
+  EXPECT_EQ(b.model->config().threads, 1);
+  EXPECT_EQ(b.model->config().diffusion.sampler, SamplerKind::kDdpm);
+  EXPECT_EQ(b.model->config().diffusion.num_inference_steps, 100);
+  auto error_of = [&](int action_steps, const std::vector<std::string>& o) {
+    try {
+      tools::load_policy_bundle(weights, 0, action_steps, o);
+    } catch (const InitError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of(16, {}).find("n_action_steps"), std::string::npos) << error_of(16, {});
+  const std::string wrong = error_of(0, {"policy.unet.down_dims=[32,64,128]"});
+  EXPECT_NE(wrong.find(weights), std::string::npos) << wrong;
+  EXPECT_NE(error_of(0, {"policy.no_such_key=1"}), "");
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
