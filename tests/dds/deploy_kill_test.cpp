@@ -5,81 +5,29 @@
 // arm must hold at its first check past the 200 ms watchdog, measured from the last valid
 // chunk it received.
 #if defined(GENDP_DDS_TESTS_TWIN) && defined(GENDP_BIN)
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <filesystem>
 #include <thread>
 
-#include "core/policy_weights.h"
 #include "platform/dds/twin/twin_node.h"
-#include "support/task_config.h"
 #include "tests/dds/dds_test_support.h"
-#include "tests/support/policy_test_data.h"
-#include "tests/support/robot_test_assets.h"
+#include "tests/dds/deploy_process.h"
 
 namespace gendp::dds {
 namespace {
 
 using test::steady_seconds;
 
-// Actions near a reachable TCP pose pointing down (x, y, z, rotation columns 0 and 1,
-// gripper), so the random policy's chunks pass the arm's checks and are executed.
-MinMaxNormalizer reachable_actions() {
-  const std::vector<float> lo = {0.40f,  -0.05f, 0.25f, 0.99f,  -0.01f,
-                                 -0.01f, -0.01f, -1.0f, -0.01f, 0.01f};
-  const std::vector<float> hi = {0.45f, 0.05f, 0.30f,  1.0f,  0.01f,
-                                 0.01f, 0.01f, -0.99f, 0.01f, 0.03f};
-  return MinMaxNormalizer(lo, hi);
-}
-
 TEST(DdsDeployProcess, KillingThePolicyProcessMidEpisodeMakesTheTwinArmHoldWithin200ms) {
   constexpr std::uint32_t kDomain = 132;
-  const std::string root = ::gendp::test::repo_root();
-  const tools::TaskConfig task =
-      tools::load_task_config(root + "/configs/insert_pencil.yaml",
-                              {"robot.urdf=" + root + "/assets/robots/panda/panda.urdf",
-                               "refs=" + root + "/configs/refs/insert_pencil_twin_parts.npy"});
-  PolicyConfig pc = task.policy;
-  pc.threads = 1;
   const auto dir = std::filesystem::temp_directory_path() / "gendp_dds_kill_test";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const std::string weights = (dir / "policy.safetensors").string();
-  write_policy_weights(weights, pc, reachable_actions(),
-                       ::gendp::test::random_policy_tensors(pc, 7), task.policy_metadata());
+  const std::string weights = test::write_reachable_policy(dir, 7);
   const std::string log = (dir / "deploy.log").string();
-
-  // Fork before this process starts any DDS thread; the child only execs (argv prepared).
-  const std::string domain_arg = std::to_string(kDomain);
-  const char* argv[] = {
-      GENDP_BIN,    "deploy",    "--policy", weights.c_str(), "--domain", domain_arg.c_str(),
-      "--loopback", "--threads", "1",        "--wait",        "60",       "--seconds",
-      "120",        nullptr};
-  const int log_fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  ASSERT_GE(log_fd, 0);
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    // Relative paths of a stored config resolve from the checkout.
-    if (chdir(root.c_str()) != 0 || dup2(log_fd, STDOUT_FILENO) < 0 ||
-        dup2(log_fd, STDERR_FILENO) < 0)
-      _exit(126);
-    execv(GENDP_BIN, const_cast<char* const*>(argv));
-    _exit(127);
-  }
-  close(log_fd);
-  struct KillOnExit {  // no orphan deploy when an assertion ends the test early
-    pid_t pid;
-    ~KillOnExit() {
-      kill(pid, SIGKILL);
-      waitpid(pid, nullptr, WNOHANG);
-    }
-  } guard{pid};
+  test::DeployProcess deploy(weights, kDomain, log, {"--seconds", "120"});
+  ASSERT_TRUE(deploy.started());
+  const pid_t pid = deploy.pid();
   DdsDomain domain(kDomain, loopback_config_xml());
   DdsParticipant twin_side(kDomain);
   TwinNodeConfig tc;
@@ -107,8 +55,7 @@ TEST(DdsDeployProcess, KillingThePolicyProcessMidEpisodeMakesTheTwinArmHoldWithi
   const TwinEpisodeResult r = twin.run_episode(0, 0, &stop);
   stop = true;
   killer.join();
-  int status = 0;
-  waitpid(pid, &status, 0);
+  const int status = deploy.wait();
   std::printf(
       "chunks before kill %lld; twin: %d steps, executed %lld, held %lld, watchdog holds %lld, "
       "hold latency %.1f ms; chunks %s\n",

@@ -7,52 +7,26 @@
 // so every chunk passes the arm's checks), two episodes so the second starts after a jump of
 // the instants.
 #if defined(GENDP_DDS_TESTS_TWIN) && defined(GENDP_BIN)
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <filesystem>
 
 #include "core/init_error.h"
-#include "core/policy_weights.h"
 #include "platform/dds/twin/twin_node.h"
 #include "platform/thread_pool.h"
 #include "sim_bullet/policy_rollout.h"
 #include "support/policy_bundle.h"
-#include "support/task_config.h"
-#include "tests/support/policy_test_data.h"
-#include "tests/support/robot_test_assets.h"
+#include "tests/dds/deploy_process.h"
 
 namespace gendp::dds {
 namespace {
-
-MinMaxNormalizer reachable_actions() {
-  const std::vector<float> lo = {0.40f,  -0.05f, 0.25f, 0.99f,  -0.01f,
-                                 -0.01f, -0.01f, -1.0f, -0.01f, 0.01f};
-  const std::vector<float> hi = {0.45f, 0.05f, 0.30f,  1.0f,  0.01f,
-                                 0.01f, 0.01f, -0.99f, 0.01f, 0.03f};
-  return MinMaxNormalizer(lo, hi);
-}
 
 TEST(DdsTwinOverDds, DeployAgainstTheTwinNodeEndsWhereTheInProcessEvaluationEnds) {
   constexpr std::uint32_t kDomain = 133;
   constexpr std::uint64_t kSeed = 300;
   constexpr int kSteps = 20;
-  const std::string root = ::gendp::test::repo_root();
-  const tools::TaskConfig task =
-      tools::load_task_config(root + "/configs/insert_pencil.yaml",
-                              {"robot.urdf=" + root + "/assets/robots/panda/panda.urdf",
-                               "refs=" + root + "/configs/refs/insert_pencil_twin_parts.npy"});
-  PolicyConfig pc = task.policy;
-  pc.threads = 1;
   const auto dir = std::filesystem::temp_directory_path() / "gendp_dds_twin_over_dds_test";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const std::string weights = (dir / "policy.safetensors").string();
-  write_policy_weights(weights, pc, reachable_actions(),
-                       ::gendp::test::random_policy_tensors(pc, 9), task.policy_metadata());
+  const std::string weights = test::write_reachable_policy(dir, 9);
   const std::string log = (dir / "deploy.log").string();
 
   // In process, as gendp eval runs it.
@@ -76,30 +50,9 @@ TEST(DdsTwinOverDds, DeployAgainstTheTwinNodeEndsWhereTheInProcessEvaluationEnds
   }
 
   // Over DDS: deploy as its own process (forked before this process starts DDS threads).
-  const std::string domain_arg = std::to_string(kDomain), seed_arg = std::to_string(kSeed);
-  const char* argv[] = {
-      GENDP_BIN,    "deploy",    "--policy", weights.c_str(), "--domain",       domain_arg.c_str(),
-      "--loopback", "--threads", "1",        "--seed",        seed_arg.c_str(), "--wait",
-      "60",         "--seconds", "300",      nullptr};
-  const int log_fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  ASSERT_GE(log_fd, 0);
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    if (chdir(root.c_str()) != 0 || dup2(log_fd, STDOUT_FILENO) < 0 ||
-        dup2(log_fd, STDERR_FILENO) < 0)
-      _exit(126);
-    execv(GENDP_BIN, const_cast<char* const*>(argv));
-    _exit(127);
-  }
-  close(log_fd);
-  struct KillOnExit {
-    pid_t pid;
-    ~KillOnExit() {
-      kill(pid, SIGKILL);
-      waitpid(pid, nullptr, 0);
-    }
-  } guard{pid};
+  test::DeployProcess deploy(weights, kDomain, log,
+                             {"--seed", std::to_string(kSeed), "--seconds", "300"});
+  ASSERT_TRUE(deploy.started());
   DdsDomain domain(kDomain, loopback_config_xml());
   DdsParticipant twin_side(kDomain);
   TwinNodeConfig tc;
@@ -136,17 +89,8 @@ TEST(DdsTwinOverDds, DeployAgainstTheTwinNodeEndsWhereTheInProcessEvaluationEnds
 // The eval / deploy loader's inference-time overrides: rows executed per chunk and keys of the
 // embedded task config; weights that no longer match stop the load naming the tensor.
 TEST(PolicyBundleOverrides, InferenceKeysChangeAndMismatchedWeightsAreInitErrors) {
-  const std::string root = ::gendp::test::repo_root();
-  const tools::TaskConfig task =
-      tools::load_task_config(root + "/configs/insert_pencil.yaml",
-                              {"robot.urdf=" + root + "/assets/robots/panda/panda.urdf",
-                               "refs=" + root + "/configs/refs/insert_pencil_twin_parts.npy"});
   const auto dir = std::filesystem::temp_directory_path() / "gendp_policy_bundle_overrides";
-  std::filesystem::create_directories(dir);
-  const std::string weights = (dir / "policy.safetensors").string();
-  write_policy_weights(weights, task.policy, reachable_actions(),
-                       ::gendp::test::random_policy_tensors(task.policy, 3),
-                       task.policy_metadata());
+  const std::string weights = test::write_reachable_policy(dir, 3);
   const tools::PolicyBundle plain = tools::load_policy_bundle(weights);
   EXPECT_EQ(plain.model->config().n_action_steps, 8);
   EXPECT_EQ(plain.model->config().diffusion.sampler, SamplerKind::kDdim);
