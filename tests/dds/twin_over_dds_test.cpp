@@ -94,24 +94,27 @@ TEST(PolicyBundleOverrides, InferenceKeysChangeAndMismatchedWeightsAreInitErrors
   const tools::PolicyBundle plain = tools::load_policy_bundle(weights);
   EXPECT_EQ(plain.model->config().n_action_steps, 8);
   EXPECT_EQ(plain.model->config().diffusion.sampler, SamplerKind::kDdim);
-  const tools::PolicyBundle b = tools::load_policy_bundle(
-      weights, 1, 4, {"policy.diffusion.sampler=ddpm", "policy.diffusion.num_inference_steps=100"});
+  const tools::PolicyBundle b =
+      tools::load_policy_bundle(weights, 1,
+                                {"policy.n_action_steps=4", "policy.diffusion.sampler=ddpm",
+                                 "policy.diffusion.num_inference_steps=100"});
   EXPECT_EQ(b.model->config().n_action_steps, 4);
   EXPECT_EQ(b.model->config().threads, 1);
   EXPECT_EQ(b.model->config().diffusion.sampler, SamplerKind::kDdpm);
   EXPECT_EQ(b.model->config().diffusion.num_inference_steps, 100);
-  auto error_of = [&](int action_steps, const std::vector<std::string>& o) {
+  auto error_of = [&](const std::vector<std::string>& o) {
     try {
-      tools::load_policy_bundle(weights, 0, action_steps, o);
+      tools::load_policy_bundle(weights, 0, o);
     } catch (const InitError& e) {
       return std::string(e.what());
     }
     return std::string();
   };
-  EXPECT_NE(error_of(16, {}).find("n_action_steps"), std::string::npos) << error_of(16, {});
-  const std::string wrong = error_of(0, {"policy.unet.down_dims=[32,64,128]"});
+  const std::string too_many = error_of({"policy.n_action_steps=16"});
+  EXPECT_NE(too_many.find("n_action_steps"), std::string::npos) << too_many;
+  const std::string wrong = error_of({"policy.unet.down_dims=[32,64,128]"});
   EXPECT_NE(wrong.find(weights), std::string::npos) << wrong;
-  EXPECT_NE(error_of(0, {"policy.no_such_key=1"}), "");
+  EXPECT_NE(error_of({"policy.no_such_key=1"}), "");
   std::filesystem::remove_all(dir);
 }
 

@@ -70,7 +70,11 @@ void run_eval(const EvalArgs& a) {
   parse_shard(a.shard, shard_k, shard_n);
   require_writable_dir(a.out);
 
-  PolicyBundle bundle = load_policy_bundle(a.policy, a.threads, a.action_steps, a.overrides);
+  // --action-steps K is shorthand for --set policy.n_action_steps=K (validated with the rest).
+  std::vector<std::string> overrides = a.overrides;
+  if (a.action_steps > 0)
+    overrides.push_back("policy.n_action_steps=" + std::to_string(a.action_steps));
+  PolicyBundle bundle = load_policy_bundle(a.policy, a.threads, overrides);
   const TaskConfig& tc = bundle.task;
   const std::string task = a.task.empty() ? tc.task : a.task;
   if (task != tc.task) {
@@ -211,7 +215,7 @@ void run_eval(const EvalArgs& a) {
                                  {"threads", tc.policy.threads},
                                  {"n_action_steps", tc.policy.n_action_steps},
                                  {"sampler", sampler},
-                                 {"overrides", a.overrides},
+                                 {"overrides", overrides},
                                  {"stop_on_success", a.stop_on_success},
                                  {"wall_s", wall_s},
                                  {"runs", episodes}};
@@ -223,15 +227,9 @@ void run_eval(const EvalArgs& a) {
   md << "Policy `" << a.policy << "`, backbone **" << label << "**, seeds " << a.seed_start << " - "
      << (a.seed_start + a.episodes - 1) << " (shard " << a.shard << "); " << sampler << ", "
      << tc.policy.n_action_steps << " of each chunk's " << tc.policy.horizon << " actions executed"
-     << (a.overrides.empty() ? std::string()
-                             : "; overrides: " +
-                                   [&] {
-                                     std::string o;
-                                     for (const auto& x : a.overrides)
-                                       o += (o.empty() ? "" : ", ") + x;
-                                     return o;
-                                   }())
-     << ".\n\n";
+     << (overrides.empty() ? "" : "; overrides: ");
+  for (std::size_t i = 0; i < overrides.size(); ++i) md << (i ? ", " : "") << overrides[i];
+  md << ".\n\n";
   std::snprintf(line, sizeof line,
                 "**Success: %lld / %lld = %.1f %%** (95 %% Wilson interval %.1f - %.1f %%); "
                 "%lld failed steps; wall time %.0f s.\n\n",

@@ -5,7 +5,7 @@
 
 namespace gendp::tools {
 
-PolicyBundle load_policy_bundle(const std::string& path, int threads, int action_steps,
+PolicyBundle load_policy_bundle(const std::string& path, int threads,
                                 const std::vector<std::string>& overrides) {
   PolicyBundle b;
   b.path = path;
@@ -20,7 +20,6 @@ PolicyBundle load_policy_bundle(const std::string& path, int threads, int action
         task_config_from_text(it->second, path + " [" + kTaskConfigMetadataKey + "]", overrides);
   }
   if (threads > 0) b.task.policy.threads = threads;
-  if (action_steps > 0) b.task.policy.n_action_steps = action_steps;
   b.model = PolicyModel::load(path, b.task.policy);
   return b;
 }

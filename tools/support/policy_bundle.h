@@ -19,13 +19,12 @@ struct PolicyBundle {
 };
 
 // InitError naming the file: unreadable, no task config in the metadata, or weights that do
-// not match it. `threads` > 0 replaces policy.threads; `action_steps` > 0 replaces
-// policy.n_action_steps (how many rows of each chunk run before the next one is sampled: an
-// inference-time choice, the weights do not depend on it; validated against the horizon).
-// `overrides` (key=value, as train's --set) change the embedded task config before it is
-// resolved: inference-time keys such as policy.diffusion.sampler or
-// policy.diffusion.num_inference_steps (weights that no longer match are an InitError).
-PolicyBundle load_policy_bundle(const std::string& path, int threads = 0, int action_steps = 0,
+// not match it. `threads` > 0 replaces policy.threads. `overrides` (key=value, as train's
+// --set) change the embedded task config before it is resolved and validated: inference-time
+// keys such as policy.n_action_steps (rows of each chunk run before the next sample),
+// policy.diffusion.sampler or policy.diffusion.num_inference_steps (weights that no longer
+// match are an InitError).
+PolicyBundle load_policy_bundle(const std::string& path, int threads = 0,
                                 const std::vector<std::string>& overrides = {});
 
 }  // namespace gendp::tools
