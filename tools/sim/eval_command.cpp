@@ -23,6 +23,7 @@
 #include "core/init_error.h"
 #include "platform/thread_pool.h"
 #include "platform/video_file.h"
+#include "sim_bullet/episode_outcome.h"
 #include "sim_bullet/policy_rollout.h"
 #include "support/command_args.h"
 #include "support/field_picture_set.h"
@@ -102,6 +103,8 @@ void run_eval(const EvalArgs& a) {
 
   nlohmann::json episodes = nlohmann::json::array();
   std::map<std::string, std::pair<int, int>> per_instance;  // instance -> (successes, runs)
+  std::map<std::string, int> outcomes;                      // outcome name -> episodes
+  int left_table = 0;
   sim::StageTimes all;
   std::vector<double> fields_ms, policy_ms;
   std::int64_t successes = 0, runs = 0, failed_steps = 0;
@@ -114,6 +117,9 @@ void run_eval(const EvalArgs& a) {
     ++runs;
     successes += ep.success ? 1 : 0;
     failed_steps += ep.failed_steps;
+    const sim::EpisodeSummary summary = sim::summarize_episode(ep.trace);
+    ++outcomes[sim::outcome_name(summary.outcome)];
+    left_table += summary.left_table ? 1 : 0;
     auto& pi = per_instance[ep.instance];
     pi.first += ep.success ? 1 : 0;
     pi.second += 1;
@@ -175,6 +181,10 @@ void run_eval(const EvalArgs& a) {
                         {"object_yaw", ep.object_yaw},
                         {"success", ep.success},
                         {"first_success_step", ep.first_success_step},
+                        {"outcome", sim::outcome_name(summary.outcome)},
+                        {"object_max_rise_m", summary.max_rise_m},
+                        {"object_final_rise_m", summary.final_rise_m},
+                        {"left_table", summary.left_table},
                         {"steps", ep.steps},
                         {"chunks", ep.chunks},
                         {"failed_steps", ep.failed_steps},
@@ -216,6 +226,8 @@ void run_eval(const EvalArgs& a) {
                                  {"n_action_steps", tc.policy.n_action_steps},
                                  {"sampler", sampler},
                                  {"overrides", overrides},
+                                 {"outcomes", outcomes},
+                                 {"left_table", left_table},
                                  {"stop_on_success", a.stop_on_success},
                                  {"wall_s", wall_s},
                                  {"runs", episodes}};
@@ -235,7 +247,16 @@ void run_eval(const EvalArgs& a) {
                 "%lld failed steps; wall time %.0f s.\n\n",
                 static_cast<long long>(successes), static_cast<long long>(runs), 100 * w.rate,
                 100 * w.low, 100 * w.high, static_cast<long long>(failed_steps), wall_s);
-  md << line << "| instance | success |\n|---|---|\n";
+  md << line;
+  // The failure breakdown (sim/episode_outcome.h: from the object's traced heights and the
+  // criterion per step).
+  md << "| outcome | episodes |\n|---|---|\n";
+  for (const auto* name : {"success", "met_then_lost", "lifted_never_met", "never_lifted"}) {
+    const auto it = outcomes.find(name);
+    md << "| " << name << " | " << (it == outcomes.end() ? 0 : it->second) << " |\n";
+  }
+  md << "| (object left the table) | " << left_table << " |\n\n";
+  md << "| instance | success |\n|---|---|\n";
   for (const auto& [id, sr] : per_instance)
     md << "| " << id << " | " << sr.first << " / " << sr.second << " |\n";
   md << "\n| stage (" << tc.policy.threads
