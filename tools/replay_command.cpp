@@ -4,13 +4,14 @@
 // pipeline from the episode file (as training's precompute does), the policy samples a chunk
 // from frames (t-1, t), and each executed row t+k is compared with the recorded action t+k.
 // A policy that fails closed loop with small errors here points at the rollout; one with
-// large errors at the training. Prints per-row position / rotation / gripper errors and
-// writes nothing.
+// large errors at the training. Prints per-row position / rotation / gripper errors;
+// --csv FILE also writes every compared row (where along an episode do they disagree?).
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 
 #include "core/init_error.h"
 #include "core/observation_pipeline.h"
@@ -24,7 +25,7 @@ namespace gendp::tools {
 namespace {
 
 struct ReplayArgs {
-  std::string policy, data;
+  std::string policy, data, csv;
   int episodes = 3, stride = 8, threads = 0;
   std::uint64_t seed = 0;
 };
@@ -51,6 +52,13 @@ void run_replay(const ReplayArgs& a) {
       static_cast<std::size_t>(fc.output_channels()) * static_cast<std::size_t>(fc.num_points);
   std::vector<RowError> rows(static_cast<std::size_t>(n_act));
   std::vector<float> conds;  // the global condition of every sampled chunk
+  std::ofstream csv;
+  if (!a.csv.empty()) {
+    csv.open(a.csv);
+    if (!csv) throw InitError("replay: cannot write '" + a.csv + "'");
+    csv << "episode,frame,row,pos_mm,rot_deg,gripper_err,x,y,z,demo_x,demo_y,demo_z,"
+           "roll_deg,pitch_deg,yaw_deg,demo_roll_deg,demo_pitch_deg,demo_yaw_deg\n";
+  }
   const auto files = list_episode_files(a.data);
   const int n_ep = std::min<int>(a.episodes, static_cast<int>(files.size()));
   std::printf("replay %s on %d episode(s) of %s (backbone %s), chunks every %d frames\n",
@@ -105,6 +113,17 @@ void run_replay(const ReplayArgs& a) {
         ep_err.rot_deg += deg;
         ep_err.grip += grip;
         ++ep_err.n;
+        if (csv.is_open()) {
+          const Eigen::Vector3d eul = matrix_to_euler_xyz(rp) * (180 / M_PI);
+          char line[512];
+          std::snprintf(line, sizeof line,
+                        "%d,%lld,%d,%.2f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.2f,%.2f,%.2f,"
+                        "%.2f,%.2f,%.2f\n",
+                        e, static_cast<long long>(t), k, 1000 * dp, deg, grip, p.xyz[0], p.xyz[1],
+                        p.xyz[2], c[0], c[1], c[2], eul[0], eul[1], eul[2], c[3] * 180 / M_PI,
+                        c[4] * 180 / M_PI, c[5] * 180 / M_PI);
+          csv << line;
+        }
       }
     }
     std::printf("  %s: %lld frames, mean error %.1f mm, %.2f deg, gripper %.4f\n",
@@ -146,6 +165,9 @@ void register_replay_command(CLI::App& app) {
   cmd->add_option("--stride", a->stride, "frames between sampled chunks")->capture_default_str();
   cmd->add_option("--threads", a->threads, "policy threads (0 = the file's config)");
   cmd->add_option("--seed", a->seed, "sampling seed")->capture_default_str();
+  cmd->add_option("--csv", a->csv,
+                  "also write every compared row (episode, frame, row, errors, policy and "
+                  "demonstrated xyz and Euler angles) to this CSV file");
   cmd->callback([a] { run_replay(*a); });
 }
 
