@@ -36,6 +36,9 @@ train:
   val_ratio: 0.05
   log_every: 10
   threads: 2
+  # The gripper is symmetric under a half-turn about the TCP z: give each grasp one target
+  # rotation (train/gripper_half_turns.h; the twin's controller tracks the nearer of the two).
+  symmetric_gripper: true
 # The policy: the cpu preset's sizes (configs/policy_cpu.yaml says how they were chosen),
 # encoder sized for this task's field.
 policy:

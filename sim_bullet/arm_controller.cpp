@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/gripper_symmetry.h"
 #include "core/init_error.h"
 #include "core/inverse_kinematics.h"
 #include "core/robot_model.h"
@@ -108,6 +109,8 @@ void ArmController::apply(const Action10& action) {
   double gripper = prev_gripper_;
   if (all_finite(action)) {
     target = action_pose(action);
+    if (config_.symmetric_gripper)
+      target.linear() = nearest_gripper_equivalent(target.linear(), prev_pose_.linear());
     gripper = action[9];
   } else {
     ++rejected_;

@@ -9,7 +9,9 @@
 //   -> physics rate (>= 240 Hz, a multiple of 50): the robot's implicit joint PD holds that
 //      joint target with the tick's joint velocity (difference of consecutive IK solutions
 //      over 20 ms) as velocity feed-forward; RobotBody::update_grasp runs every physics step.
-// The first target after reset() interpolates from the TCP pose the robot is at.
+// The first target after reset() interpolates from the TCP pose the robot is at. With
+// symmetric_gripper (default) a target is first replaced by its half-turn about the TCP z when
+// that is nearer the previous target (the same grasp; no half-turn spin of the wrist).
 //
 // Errors: the constructor throws InitError for an unknown TCP link or a URDF the kinematic
 // model rejects. apply() never throws: a non-finite action is ignored (the previous target is
@@ -41,6 +43,9 @@ struct ArmControllerConfig {
   int ik_max_iterations = 100;
   double ik_position_tolerance = 1e-4;  // m
   double ik_rotation_tolerance = 1e-3;  // rad
+  // The gripper is symmetric under a half-turn about the TCP z (core/gripper_symmetry.h):
+  // track whichever of a target and its half-turn is nearer the previous target.
+  bool symmetric_gripper = true;
 };
 
 // TCP pose + gripper <-> 10-D action.

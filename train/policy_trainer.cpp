@@ -7,6 +7,7 @@
 
 #include "core/init_error.h"
 #include "kernels/philox.h"
+#include "train/gripper_half_turns.h"
 #include "train/lr_schedule.h"
 
 namespace gendp::train {
@@ -96,6 +97,12 @@ PolicyTrainer::PolicyTrainer(const PolicyConfig& policy, const TrainConfig& trai
   if (train_.empty()) throw InitError("training: no training episodes");
   for (const auto& e : train_) check_episode(e, policy_);
   for (const auto& e : val_) check_episode(e, policy_);
+  if (cfg_.symmetric_gripper) {
+    const Eigen::Vector3d u = half_turn_reference_axis(train_, policy_.arms);
+    for (auto* eps : {&train_, &val_})
+      for (auto& e : *eps)
+        half_turned_blocks_ += canonicalize_half_turns(e.actions, policy_.arms, u);
+  }
   windows_ = windows_of(train_, policy_);
   val_windows_ = windows_of(val_, policy_);
   if (windows_.empty()) {

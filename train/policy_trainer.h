@@ -44,6 +44,9 @@ struct TrainConfig {
   std::int64_t log_every = 10;
   int threads = 2;  // libtorch intra-op threads
   double val_ratio = 0.1;
+  // One rotation per grasp of the symmetric gripper (train/gripper_half_turns.h): the targets'
+  // half-turn representatives are made consistent before training.
+  bool symmetric_gripper = true;
 
   // Throws InitError naming the field.
   void validate() const;
@@ -101,6 +104,9 @@ class PolicyTrainer {
   std::int64_t step() const { return step_; }
   PolicyNet& network() { return net_; }
   std::int64_t train_windows() const { return static_cast<std::int64_t>(windows_.size()); }
+  // Action blocks (frame x arm, train + validation) whose rotation was replaced by its
+  // half-turn (TrainConfig::symmetric_gripper).
+  std::int64_t half_turned_blocks() const { return half_turned_blocks_; }
 
  private:
   struct Batch {
@@ -122,6 +128,7 @@ class PolicyTrainer {
   std::unique_ptr<torch::optim::AdamW> opt_;
   std::unique_ptr<ParameterEma> ema_;
   std::int64_t step_ = 0;
+  std::int64_t half_turned_blocks_ = 0;
   double last_loss_ = 0, last_lr_ = 0;
 };
 

@@ -27,7 +27,11 @@ class ArmInterface {
   virtual int arms() const = 0;
   virtual ArmState state() = 0;
   // Move toward targets (one per arm, world frame): the due step of a validated chunk. The
-  // driver interpolates between successive targets at its own rate (the twin: 50 Hz IK).
+  // driver interpolates between successive targets at its own rate (the twin: 50 Hz IK). A
+  // target may be half a turn about the TCP z from the previous one (policies trained with
+  // train.symmetric_gripper give each grasp of the symmetric gripper one rotation, which jumps
+  // by pi where the TCP x axis crosses a reference plane): a driver tracks whichever of the
+  // target and its half-turn is nearer, core/gripper_symmetry.h, as the twin's controller does.
   virtual void command(std::span<const ArmTarget> targets) = 0;
   // No valid chunk is due: keep the current position (a real arm: its hold / brake mode).
   virtual void hold() = 0;

@@ -32,7 +32,7 @@ Eigen::Isometry3d iso(const BodyPose& p) {
 }
 
 struct Rig {
-  explicit Rig(double hz = 250.0) {
+  explicit Rig(double hz = 250.0, const ArmControllerConfig& cc = {}) {
     PhysicsSceneConfig sc;
     sc.world.step_hz = hz;
     scene = std::make_unique<PhysicsScene>(sc);
@@ -41,7 +41,7 @@ struct Rig {
     rc.base_pose.position = {-0.5, 0.0, 0.0};
     robot = std::make_unique<RobotBody>(scene->world(), rc);
     robot->reset_arm(kHome);
-    controller = std::make_unique<ArmController>(*scene, *robot, rc.urdf_path);
+    controller = std::make_unique<ArmController>(*scene, *robot, rc.urdf_path, cc);
   }
   ~Rig() {
     controller.reset();
@@ -62,6 +62,31 @@ TEST(RobotBody, BuildsThePandaFromItsUrdf) {
   EXPECT_EQ(rig.robot->arm_joint_names().back(), "panda_joint7");
   EXPECT_NEAR(rig.robot->arm_lower_limits()[3], -3.0718, 1e-9);
   EXPECT_NEAR(rig.robot->arm_upper_limits()[5], 3.7525, 1e-9);
+}
+
+// A target half a turn about the TCP z from where the TCP is (what a policy that cannot tell
+// the two finger orders apart may sample) is the same grasp: the wrist does not spin. The
+// literal controller (symmetric_gripper off) turns joint 7 by about pi for the same targets.
+TEST(ArmController, AHalfTurnedTargetDoesNotSpinTheWrist) {
+  for (const bool symmetric : {true, false}) {
+    ArmControllerConfig cc;
+    cc.symmetric_gripper = symmetric;
+    Rig rig(250.0, cc);
+    const Eigen::Isometry3d start = rig.controller->tcp_pose();
+    const double q7 = rig.robot->arm_positions()[6];
+    const Eigen::Matrix3d turned = start.linear() * Eigen::Vector3d(-1, -1, 1).asDiagonal();
+    for (int k = 0; k < 10; ++k)
+      rig.controller->apply(make_action(start.translation(), turned, 0.04));
+    const Eigen::Isometry3d end = rig.controller->tcp_pose();
+    const double wrist_turn = std::fabs(rig.robot->arm_positions()[6] - q7);
+    EXPECT_LT((end.translation() - start.translation()).norm(), 0.005) << symmetric;
+    if (symmetric) {
+      EXPECT_LT(wrist_turn, 0.02);
+      EXPECT_LT(Eigen::AngleAxisd(start.linear().transpose() * end.linear()).angle(), 0.02);
+    } else {
+      EXPECT_GT(wrist_turn, 2.0);
+    }
+  }
 }
 
 // Bullet's multibody (COM frames, principal axes) against core/robot_model's URDF-frame FK:

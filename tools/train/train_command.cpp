@@ -88,6 +88,13 @@ void run_train(const TrainOptions& o) {
   if (train_eps.empty()) throw InitError("train: no usable training episodes in '" + o.data + "'");
 
   train::PolicyTrainer trainer(task.policy, tc, std::move(train_eps), std::move(val_eps));
+  if (tc.symmetric_gripper) {
+    std::fprintf(stderr,
+                 "symmetric gripper: %lld of %lld frames' target rotations replaced by their "
+                 "half-turn about the TCP z (one rotation per grasp)\n",
+                 static_cast<long long>(trainer.half_turned_blocks()),
+                 static_cast<long long>(report.frames));
+  }
   std::int64_t start = 0;
   if (o.resume || o.export_checkpoint) {
     const std::string latest = train::PolicyTrainer::latest_checkpoint(ckpt_dir.string());
