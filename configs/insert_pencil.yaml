@@ -36,9 +36,11 @@ train:
   val_ratio: 0.05
   log_every: 10
   threads: 2
-  # The gripper is symmetric under a half-turn about the TCP z: give each grasp one target
-  # rotation (train/gripper_half_turns.h; the twin's controller tracks the nearer of the two).
-  symmetric_gripper: true
+  # true gives each grasp one target rotation of the two the symmetric gripper allows
+  # (train/gripper_half_turns.h). Off: the bundled policies were trained without it, and the
+  # one experiment with it did not help (results/experiments/hang_mug_symmetric_gripper_6000);
+  # the twin's controller tracks the nearer of a target and its half-turn either way.
+  symmetric_gripper: false
 # The policy: the cpu preset's sizes (configs/policy_cpu.yaml says how they were chosen),
 # encoder sized for this task's field.
 policy:

@@ -14,6 +14,11 @@ enum class EpisodeOutcome {
   kMetThenLost,     // the criterion held at some step, not at the end
 };
 
+// Every outcome, in the order reports list them.
+inline constexpr std::array<EpisodeOutcome, 4> kAllOutcomes = {
+    EpisodeOutcome::kSuccess, EpisodeOutcome::kMetThenLost, EpisodeOutcome::kLiftedNeverMet,
+    EpisodeOutcome::kNeverLifted};
+
 // Rise of the object above its first traced height that counts as lifted (the oracles lift
 // by 10 cm; a nudged or tipped object rises less).
 inline constexpr double kLiftedM = 0.03;

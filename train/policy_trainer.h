@@ -45,8 +45,9 @@ struct TrainConfig {
   int threads = 2;  // libtorch intra-op threads
   double val_ratio = 0.1;
   // One rotation per grasp of the symmetric gripper (train/gripper_half_turns.h): the targets'
-  // half-turn representatives are made consistent before training.
-  bool symmetric_gripper = true;
+  // half-turn representatives are made consistent before training. Off by default: the
+  // bundled policies were trained without it, and it did not help in the one experiment.
+  bool symmetric_gripper = false;
 
   // Throws InitError naming the field.
   void validate() const;

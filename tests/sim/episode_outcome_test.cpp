@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <set>
+#include <string>
 #include <vector>
 
 namespace gendp::sim {
@@ -40,6 +42,21 @@ TEST(EpisodeOutcome, EachClassFromTheObjectsHeightsAndTheCriterion) {
   const auto empty = summarize_episode({});
   EXPECT_EQ(empty.outcome, EpisodeOutcome::kNeverLifted);
   EXPECT_EQ(empty.max_rise_m, 0.0);
+}
+
+// Reports iterate kAllOutcomes: it must hold each outcome once, each with its own name.
+TEST(EpisodeOutcome, ReportListHasEveryOutcomeOnceWithItsOwnName) {
+  std::set<std::string> names;
+  std::set<int> values;
+  for (const EpisodeOutcome o : kAllOutcomes) {
+    names.insert(outcome_name(o));
+    values.insert(static_cast<int>(o));
+  }
+  EXPECT_EQ(names.size(), kAllOutcomes.size());
+  EXPECT_EQ(values.size(), kAllOutcomes.size());
+  EXPECT_EQ(names.count("unknown"), 0u);
+  EXPECT_EQ(*values.begin(), 0);
+  EXPECT_EQ(*values.rbegin(), static_cast<int>(kAllOutcomes.size()) - 1);
 }
 
 }  // namespace

@@ -251,7 +251,8 @@ void run_eval(const EvalArgs& a) {
   // The failure breakdown (sim/episode_outcome.h: from the object's traced heights and the
   // criterion per step).
   md << "| outcome | episodes |\n|---|---|\n";
-  for (const auto* name : {"success", "met_then_lost", "lifted_never_met", "never_lifted"}) {
+  for (const sim::EpisodeOutcome o : sim::kAllOutcomes) {
+    const char* name = sim::outcome_name(o);
     const auto it = outcomes.find(name);
     md << "| " << name << " | " << (it == outcomes.end() ? 0 : it->second) << " |\n";
   }
