@@ -9,6 +9,7 @@
 #include "kernels/philox.h"
 #include "train/gripper_half_turns.h"
 #include "train/lr_schedule.h"
+#include "train/scene_augmentation.h"
 
 namespace gendp::train {
 
@@ -34,6 +35,10 @@ void TrainConfig::validate() const {
   if (log_every < 1) bad("log_every", "must be >= 1");
   if (threads < 1) bad("threads", "must be >= 1");
   if (!(val_ratio >= 0 && val_ratio < 1)) bad("val_ratio", "must be in [0, 1)");
+  if (!(augment_shift_m >= 0 && augment_shift_m <= 0.2))
+    bad("augment_shift_m", "must be in [0, 0.2] m");
+  if (!(augment_yaw_deg >= 0 && augment_yaw_deg <= 180))
+    bad("augment_yaw_deg", "must be in [0, 180] degrees");
 }
 
 namespace {
@@ -47,7 +52,7 @@ std::uint64_t draw_seed(std::uint64_t seed, std::int64_t step, std::uint64_t pur
 }
 
 constexpr std::uint64_t kPurposeWindows = 1, kPurposeNoise = 2, kPurposeVal = 3,
-                        kPurposeValSample = 4;
+                        kPurposeValSample = 4, kPurposeAugment = 5;
 
 void check_episode(const EpisodeTensors& e, const PolicyConfig& p) {
   const std::string who = "episode '" + e.name + "': ";
@@ -145,7 +150,8 @@ std::vector<std::int64_t> PolicyTrainer::draw_windows(std::int64_t k) const {
 
 PolicyTrainer::Batch PolicyTrainer::make_batch(const std::vector<EpisodeTensors>& eps,
                                                const std::vector<SampleWindow>& w,
-                                               const std::vector<std::int64_t>& pick) const {
+                                               const std::vector<std::int64_t>& pick,
+                                               std::int64_t augment_step) const {
   std::vector<torch::Tensor> fields, actions;
   fields.reserve(pick.size());
   actions.reserve(pick.size());
@@ -157,6 +163,17 @@ PolicyTrainer::Batch PolicyTrainer::make_batch(const std::vector<EpisodeTensors>
     for (int s = 0; s < policy_.horizon; ++s) act_frames.push_back(win.frame_of_slot(s));
     fields.push_back(e.fields.index_select(0, torch::tensor(obs_frames, torch::kLong)));
     actions.push_back(e.actions.index_select(0, torch::tensor(act_frames, torch::kLong)));
+  }
+  if (augment_step >= 0 && (cfg_.augment_shift_m > 0 || cfg_.augment_yaw_deg > 0)) {
+    // Three words per sample, one stream per step: a resumed run draws the same motions.
+    std::vector<std::uint32_t> words(3 * pick.size());
+    kernels::philox_uint32(draw_seed(cfg_.seed, augment_step, kPurposeAugment), 0, 0, words);
+    const double max_yaw = cfg_.augment_yaw_deg * 3.14159265358979323846 / 180.0;
+    for (std::size_t i = 0; i < pick.size(); ++i) {
+      const auto m = draw_planar_motion(std::span<const std::uint32_t, 3>(&words[3 * i], 3),
+                                        cfg_.augment_shift_m, max_yaw);
+      apply_planar_motion(m, fields[i], actions[i], policy_.arms);
+    }
   }
   Batch b;
   b.fields = torch::stack(fields);
@@ -189,7 +206,7 @@ void PolicyTrainer::train_step() {
   for (auto& group : opt_->param_groups()) {
     static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
   }
-  const auto b = make_batch(train_, windows_, draw_windows(k));
+  const auto b = make_batch(train_, windows_, draw_windows(k), k);
   opt_->zero_grad();
   auto loss = loss_at(k, net_, b, kPurposeNoise);
   loss.backward();

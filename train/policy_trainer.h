@@ -48,6 +48,10 @@ struct TrainConfig {
   // half-turn representatives are made consistent before training. Off by default: the
   // bundled policies were trained without it, and it did not help in the one experiment.
   bool symmetric_gripper = false;
+  // Random planar motion of each training sample (train/scene_augmentation.h): xy shift
+  // uniform in +-augment_shift_m, yaw about the world z in +-augment_yaw_deg. 0 = off.
+  double augment_shift_m = 0;
+  double augment_yaw_deg = 0;
 
   // Throws InitError naming the field.
   void validate() const;
@@ -114,7 +118,8 @@ class PolicyTrainer {
     torch::Tensor fields, actions;  // (B, n_obs, C, N), (B, H, A) normalised
   };
   Batch make_batch(const std::vector<EpisodeTensors>& eps, const std::vector<SampleWindow>& w,
-                   const std::vector<std::int64_t>& pick) const;
+                   const std::vector<std::int64_t>& pick,
+                   std::int64_t augment_step = -1) const;  // >= 0: augment, step's draws
   std::vector<std::int64_t> draw_windows(std::int64_t k) const;
   torch::Tensor loss_at(std::int64_t k, PolicyNet& net, const Batch& b, std::uint64_t stream);
   void train_step();

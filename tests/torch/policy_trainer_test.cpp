@@ -160,6 +160,30 @@ TEST(PolicyTrainer, ResumeIsBitIdentical) {
   EXPECT_EQ(PolicyTrainer::latest_checkpoint(db.string()), (db / "step_41.pt").string());
 }
 
+// The planar-motion augmentation (train/scene_augmentation.h) draws per step, so a resumed
+// augmented run is bit-identical too, and it does change what is learned.
+TEST(PolicyTrainer, AugmentedRunResumesBitIdenticallyAndDiffersFromPlain) {
+  const ScratchDir sa("gendp_train_aug_a"), sb("gendp_train_aug_b"), sc("gendp_train_aug_c");
+  TrainConfig aug = tiny_train(41);
+  aug.augment_shift_m = 0.02;
+  aug.augment_yaw_deg = 5;
+  PolicyTrainer a(tiny_policy(), aug, episodes(0, 3), {});
+  a.run(sa.string(), nullptr, nullptr);
+  PolicyTrainer b(tiny_policy(), aug, episodes(0, 3), {});
+  b.load_checkpoint((sa.path / "step_20.pt").string());
+  b.run(sb.string(), nullptr, nullptr);
+  PolicyTrainer plain(tiny_policy(), tiny_train(41), episodes(0, 3), {});
+  plain.run(sc.string(), nullptr, nullptr);
+  const auto pa = params(a), pb = params(b), pp = params(plain);
+  ASSERT_EQ(pa.size(), pb.size());
+  bool differs = false;
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    EXPECT_TRUE(torch::equal(pa[i], pb[i])) << i;
+    differs = differs || !torch::equal(pa[i], pp[i]);
+  }
+  EXPECT_TRUE(differs);
+}
+
 TEST(PolicyTrainer, StopFlagCheckpointsWhereItStopped) {
   const ScratchDir sd("gendp_train_stop");
   const fs::path& d = sd.path;
