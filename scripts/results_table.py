@@ -58,7 +58,9 @@ def main(folder, readme):
     out += ["| " + " | ".join(r) + " |" for r in PAPER]
     out.append("")
     out.append("Seen = train instances, seeds 100000+; unseen = test instances, seeds 200000+ "
-               "(demonstrations: seeds from 0). Backbone: "
+               "(demonstrations: seeds from 0); the unseen split also swaps the fixture: Hang Mug's "
+               "test mugs hang on the test tree, Insert Pencil's test pencils go into the test "
+               "sharpener. Backbone: "
                + (", ".join(sorted(backbones)) if backbones else "-")
                + ". Twin results are simulated; the paper's rows are the authors' SAPIEN numbers.")
     if latency:
