@@ -41,6 +41,11 @@ train:
   # one experiment with it did not help (results/experiments/hang_mug_symmetric_gripper_6000);
   # the twin's controller tracks the nearer of a target and its half-turn either way.
   symmetric_gripper: false
+  # Random planar motion per training sample (train/scene_augmentation.h): xy shift up to
+  # augment_shift_m, yaw up to augment_yaw_deg, field and targets together. 0 = off (as the
+  # bundled policies were trained).
+  augment_shift_m: 0
+  augment_yaw_deg: 0
 # The policy: the cpu preset's sizes (configs/policy_cpu.yaml says how they were chosen),
 # encoder sized for this task's field.
 policy:
