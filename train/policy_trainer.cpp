@@ -3,6 +3,7 @@
 #include <chrono>
 #include <filesystem>
 #include <limits>
+#include <numbers>
 #include <string>
 
 #include "core/init_error.h"
@@ -164,11 +165,11 @@ PolicyTrainer::Batch PolicyTrainer::make_batch(const std::vector<EpisodeTensors>
     fields.push_back(e.fields.index_select(0, torch::tensor(obs_frames, torch::kLong)));
     actions.push_back(e.actions.index_select(0, torch::tensor(act_frames, torch::kLong)));
   }
-  if (augment_step >= 0 && (cfg_.augment_shift_m > 0 || cfg_.augment_yaw_deg > 0)) {
+  if (augment_step >= 0 && cfg_.augments()) {
     // Three words per sample, one stream per step: a resumed run draws the same motions.
     std::vector<std::uint32_t> words(3 * pick.size());
     kernels::philox_uint32(draw_seed(cfg_.seed, augment_step, kPurposeAugment), 0, 0, words);
-    const double max_yaw = cfg_.augment_yaw_deg * 3.14159265358979323846 / 180.0;
+    const double max_yaw = cfg_.augment_yaw_deg * std::numbers::pi / 180.0;
     for (std::size_t i = 0; i < pick.size(); ++i) {
       const auto m = draw_planar_motion(std::span<const std::uint32_t, 3>(&words[3 * i], 3),
                                         cfg_.augment_shift_m, max_yaw);

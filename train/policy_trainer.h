@@ -52,6 +52,7 @@ struct TrainConfig {
   // uniform in +-augment_shift_m, yaw about the world z in +-augment_yaw_deg. 0 = off.
   double augment_shift_m = 0;
   double augment_yaw_deg = 0;
+  bool augments() const { return augment_shift_m > 0 || augment_yaw_deg > 0; }
 
   // Throws InitError naming the field.
   void validate() const;

@@ -95,7 +95,7 @@ void run_train(const TrainOptions& o) {
                  static_cast<long long>(trainer.half_turned_blocks()),
                  static_cast<long long>(report.frames));
   }
-  if (tc.augment_shift_m > 0 || tc.augment_yaw_deg > 0) {
+  if (tc.augments()) {
     std::fprintf(stderr,
                  "augmentation: each sample moved by a random xy shift of up to %.3f m and yaw "
                  "of up to %.1f deg (field points and targets together)\n",
