@@ -87,7 +87,7 @@ if(GENDP_WITH_TORCH)
   find_package(Torch REQUIRED CONFIG)
   file(GLOB GENDP_TRAIN_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/train/*.cpp)
   add_library(gendp_train STATIC ${GENDP_TRAIN_SOURCES} ${PROJECT_SOURCE_DIR}/train/README.md)
-  target_link_libraries(gendp_train PUBLIC gendp_platform ${TORCH_LIBRARIES})
+  target_link_libraries(gendp_train PUBLIC gendp_platform ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
   set_target_properties(gendp_train PROPERTIES LINKER_LANGUAGE CXX)
   # libtorch's headers are not -Wpedantic clean; keep our own warnings meaningful.
   target_include_directories(gendp_train SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})

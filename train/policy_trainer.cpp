@@ -8,6 +8,7 @@
 
 #include "core/init_error.h"
 #include "kernels/philox.h"
+#include "train/blas_threads.h"
 #include "train/gripper_half_turns.h"
 #include "train/lr_schedule.h"
 #include "train/scene_augmentation.h"
@@ -131,6 +132,7 @@ PolicyTrainer::PolicyTrainer(const PolicyConfig& policy, const TrainConfig& trai
                     .clone();
 
   torch::set_num_threads(cfg_.threads);
+  set_blas_threads(1);  // torch threads the ops; BLAS workers would only spin (blas_threads.h)
   torch::manual_seed(draw_seed(cfg_.seed, -1, 0));  // weight initialisation
   net_ = PolicyNet(policy_);
   opt_ = std::make_unique<torch::optim::AdamW>(net_->parameters(),

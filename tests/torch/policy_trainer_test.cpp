@@ -17,6 +17,7 @@
 #include "core/safetensors.h"
 #include "kernels/philox.h"
 #include "tests/support/policy_test_data.h"
+#include "train/blas_threads.h"
 #include "train/policy_export.h"
 #include "train/torch_view.h"
 
@@ -194,6 +195,14 @@ TEST(PolicyTrainer, StopFlagCheckpointsWhereItStopped) {
   });
   EXPECT_EQ(t.step(), 30);
   EXPECT_EQ(PolicyTrainer::latest_checkpoint(d.string()), (d / "step_30.pt").string());
+}
+
+// OpenBLAS workers spin between calls and would take the cores train.threads leaves free.
+TEST(PolicyTrainer, LeavesOpenBlasSingleThreaded) {
+  if (!set_blas_threads(2)) GTEST_SKIP() << "the loaded BLAS is not OpenBLAS";
+  if (blas_threads() < 2) GTEST_SKIP() << "OpenBLAS runs on one core here";
+  const PolicyTrainer t(tiny_policy(), tiny_train(10), episodes(0, 2), {});
+  EXPECT_EQ(blas_threads(), 1);
 }
 
 TEST(PolicyTrainer, ExportedEmaDrivesTheRuntimeToTheSameActions) {
