@@ -27,6 +27,14 @@ if(GENDP_WITH_BULLET)
   endif()
 endif()
 
+# The commands' shared support (tools/support/): task configs, policy bundles.
+file(GLOB TOOLS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*_test.cpp)
+if(TOOLS_TEST_SOURCES)
+  add_executable(tools_tests ${TOOLS_TEST_SOURCES})
+  target_link_libraries(tools_tests PRIVATE gendp_tool_support GTest::gtest_main)
+  gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS tools)
+endif()
+
 # Cyclone DDS (platform/dds): validation, the bridge, loopback nodes; every test that opens
 # DDS uses its own domain id.
 file(GLOB DDS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/*_test.cpp)

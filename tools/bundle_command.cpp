@@ -1,15 +1,14 @@
 // gendp bundle --policy runs/<name>/policy.safetensors --out policies/<task>.safetensors
 // The file to commit with the repository: every tensor in F16 (half the size; the runtime
 // converts at load), the normaliser, the architecture and the task config metadata kept, so
-// eval / deploy / make demo use it exactly like the trained file.
+// eval / deploy / make demo use it exactly like the trained file. --set changes inference-time
+// keys of the kept task config (e.g. the sampler the twin evaluation uses), as eval's --set
+// does for one run; keys the weights depend on fail to load.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <filesystem>
 
-#include "core/init_error.h"
-#include "core/policy_weights.h"
-#include "core/safetensors.h"
 #include "support/policy_bundle.h"
 
 namespace gendp::tools {
@@ -17,34 +16,14 @@ namespace {
 
 struct BundleArgs {
   std::string policy, out;
+  std::vector<std::string> overrides;
 };
 
 void run_bundle(const BundleArgs& a) {
-  const PolicyBundle b = load_policy_bundle(a.policy);
-  const PolicyConfig& c = b.model->config();
-  std::map<std::string, std::vector<float>> tensors;
-  for (const TensorSpec& s : policy_tensor_specs(c)) {
-    const auto t = b.model->weights().tensor(s.name);
-    tensors[s.name].assign(t.begin(), t.end());
-  }
-  std::map<std::string, std::string, std::less<>> extra;
-  {
-    const SafetensorsFile file = SafetensorsFile::read(a.policy);
-    for (const auto& [key, value] : file.metadata()) {
-      if (key.rfind("gendp.policy.", 0) == 0 || key.rfind("gendp.normalizer.", 0) == 0 ||
-          key == "gendp.format")
-        continue;
-      extra[key] = value;
-    }
-  }
-  extra["gendp.bundle.source"] = std::filesystem::path(a.policy).filename().string() + " (F32)";
-  const auto dir = std::filesystem::path(a.out).parent_path();
-  if (!dir.empty()) std::filesystem::create_directories(dir);
-  write_policy_weights(a.out, c, b.model->weights().action_normalizer(), tensors, extra, true);
-  PolicyModel::load(a.out, c);  // what was written loads against the same config
-  std::printf("wrote %s (F16, %zu parameters, %.1f MB; task config kept)\n", a.out.c_str(),
-              b.model->weights().parameter_count(),
-              static_cast<double>(std::filesystem::file_size(a.out)) / 1e6);
+  const std::size_t params = write_f16_bundle(a.policy, a.out, a.overrides);
+  std::printf("wrote %s (F16, %zu parameters, %.1f MB; task config kept%s)\n", a.out.c_str(),
+              params, static_cast<double>(std::filesystem::file_size(a.out)) / 1e6,
+              a.overrides.empty() ? "" : ", with the overrides");
 }
 
 }  // namespace
@@ -55,6 +34,9 @@ void register_bundle_command(CLI::App& app) {
       "bundle", "Write a trained policy as the F16 file committed with the repository");
   cmd->add_option("--policy", a->policy, "Weight file written by gendp train")->required();
   cmd->add_option("--out", a->out, "Output file, e.g. policies/hang_mug.safetensors")->required();
+  cmd->add_option("--set", a->overrides,
+                  "key=value override of the kept task config, for inference-time keys (e.g. "
+                  "policy.diffusion.sampler=ddpm, policy.diffusion.num_inference_steps=100)");
   cmd->callback([a] { run_bundle(*a); });
 }
 

@@ -1,6 +1,10 @@
 #include "support/policy_bundle.h"
 
+#include <filesystem>
+#include <map>
+
 #include "core/init_error.h"
+#include "core/policy_weights.h"
 #include "core/safetensors.h"
 
 namespace gendp::tools {
@@ -22,6 +26,39 @@ PolicyBundle load_policy_bundle(const std::string& path, int threads,
   if (threads > 0) b.task.policy.threads = threads;
   b.model = PolicyModel::load(path, b.task.policy);
   return b;
+}
+
+std::size_t write_f16_bundle(const std::string& source, const std::string& out,
+                             const std::vector<std::string>& overrides) {
+  const PolicyBundle b = load_policy_bundle(source, 0, overrides);
+  const PolicyConfig& c = b.model->config();
+  std::map<std::string, std::vector<float>> tensors;
+  for (const TensorSpec& s : policy_tensor_specs(c)) {
+    const auto t = b.model->weights().tensor(s.name);
+    tensors[s.name].assign(t.begin(), t.end());
+  }
+  std::map<std::string, std::string, std::less<>> extra;
+  {
+    const SafetensorsFile file = SafetensorsFile::read(source);
+    for (const auto& [key, value] : file.metadata()) {
+      if (key.rfind("gendp.policy.", 0) == 0 || key.rfind("gendp.normalizer.", 0) == 0 ||
+          key == "gendp.format")
+        continue;
+      extra[key] = value;
+    }
+  }
+  extra["gendp.bundle.source"] = std::filesystem::path(source).filename().string() + " (F32)";
+  if (!overrides.empty()) {
+    extra[kTaskConfigMetadataKey] = b.task.resolved_yaml;
+    std::string joined;
+    for (const auto& o : overrides) joined += (joined.empty() ? "" : ", ") + o;
+    extra["gendp.bundle.overrides"] = joined;
+  }
+  const auto dir = std::filesystem::path(out).parent_path();
+  if (!dir.empty()) std::filesystem::create_directories(dir);
+  write_policy_weights(out, c, b.model->weights().action_normalizer(), tensors, extra, true);
+  PolicyModel::load(out, c);  // what was written loads against the same config
+  return b.model->weights().parameter_count();
 }
 
 }  // namespace gendp::tools

@@ -3,6 +3,7 @@
 // resolved task YAML in the weight file's metadata (kTaskConfigMetadataKey), so eval and
 // deploy rebuild the same field pipeline, backbone and reference descriptors from the file
 // alone, then load the runtime model against the policy section.
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,5 +27,14 @@ struct PolicyBundle {
 // match are an InitError).
 PolicyBundle load_policy_bundle(const std::string& path, int threads = 0,
                                 const std::vector<std::string>& overrides = {});
+
+// `gendp bundle`: writes the policy file at `source` as the F16 file committed with the
+// repository at `out` (every tensor in F16, the normaliser, the architecture and the other
+// metadata kept). `overrides` change inference-time keys of the kept task config, as eval's
+// --set does for one run; the file then carries the changed config and the list under
+// "gendp.bundle.overrides". Returns the parameter count. InitError as load_policy_bundle;
+// what was written is loaded back against the same config before returning.
+std::size_t write_f16_bundle(const std::string& source, const std::string& out,
+                             const std::vector<std::string>& overrides = {});
 
 }  // namespace gendp::tools
