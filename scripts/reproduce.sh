@@ -14,6 +14,10 @@
 # policies use 10000: Insert Pencil open-loop chunk error 31 mm at 3000, 20 mm at 10000),
 # OMP_WAIT_POLICY (default passive: a
 # spinning OpenMP team collapses when the machine runs anything else).
+# SAMPLER (default "ddpm 100"): the sampler written into the evaluated F16 files (gendp bundle
+# --set): DDPM with 100 steps is the authors' sampler in simulation (spec §5); the task configs
+# keep DDIM-16 for the validation during training and for the robot's latency budget. On the
+# same Hang Mug policy and seen seeds DDPM-100 succeeded 10 / 50 times, DDIM-16 5 / 50.
 # Seeds: demonstrations 0.. (gendp collect keeps the successful ones), seen-instance eval
 # 100000.., unseen-instance eval 200000.. (disjoint from the demonstrations).
 set -euo pipefail
@@ -23,6 +27,7 @@ TASKS=${TASKS:-"hang_mug insert_pencil"}
 EPISODES_EVAL=${EPISODES_EVAL:-50}
 THREADS=${THREADS:-2}
 STEPS=${STEPS:-10000}
+read -r SAMPLER_KIND SAMPLER_STEPS <<< "${SAMPLER:-ddpm 100}"
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 declare -A DEMOS=([hang_mug]=200 [insert_pencil]=100)   # spec §7 / Table 1
 
@@ -60,7 +65,9 @@ for task in $TASKS; do
     # committed (policies/<task>.safetensors), the ablation's stays in its run folder.
     bundled=policies/$task.safetensors
     [ -n "$variant" ] && bundled=$run/policy_f16.safetensors
-    [ -f "$bundled" ] || "$GENDP" bundle --policy "$run/policy.safetensors" --out "$bundled"
+    [ -f "$bundled" ] || "$GENDP" bundle --policy "$run/policy.safetensors" --out "$bundled" \
+      --set policy.diffusion.sampler="$SAMPLER_KIND" \
+      --set policy.diffusion.num_inference_steps="$SAMPLER_STEPS"
     for split in train test; do
       out=results/eval/$task${variant}_$split
       seed=$([ "$split" = train ] && echo 100000 || echo 200000)
