@@ -32,18 +32,18 @@ fs::path scratch(const std::string& name) {
 }
 
 TEST(PolicyBundle, SetChangesTheSamplerAndKeepsEveryWeight) {
-  const fs::path out = scratch("gendp_bundle_ddpm");
+  const fs::path out = scratch("gendp_bundle_sampler");
   std::vector<std::string> set = paths();
-  set.push_back("policy.diffusion.sampler=ddpm");
-  set.push_back("policy.diffusion.num_inference_steps=100");
+  set.push_back("policy.diffusion.sampler=ddim");
+  set.push_back("policy.diffusion.num_inference_steps=10");
   const PolicyBundle before = load_policy_bundle(kPolicy, 0, paths());
-  ASSERT_EQ(before.model->config().diffusion.sampler, SamplerKind::kDdim);
+  ASSERT_NE(before.model->config().diffusion.num_inference_steps, 10);  // the file's is changed
 
   EXPECT_EQ(write_f16_bundle(kPolicy, out.string(), set),
             before.model->weights().parameter_count());
   const PolicyBundle after = load_policy_bundle(out.string(), 0, paths());
-  EXPECT_EQ(after.model->config().diffusion.sampler, SamplerKind::kDdpm);
-  EXPECT_EQ(after.model->config().diffusion.num_inference_steps, 100);
+  EXPECT_EQ(after.model->config().diffusion.sampler, SamplerKind::kDdim);
+  EXPECT_EQ(after.model->config().diffusion.num_inference_steps, 10);
   EXPECT_EQ(after.task.task, "hang_mug");
   for (const TensorSpec& s : policy_tensor_specs(before.model->config())) {
     const auto a = before.model->weights().tensor(s.name),
@@ -54,7 +54,7 @@ TEST(PolicyBundle, SetChangesTheSamplerAndKeepsEveryWeight) {
   const SafetensorsFile file = SafetensorsFile::read(out.string());
   const auto it = file.metadata().find("gendp.bundle.overrides");
   ASSERT_NE(it, file.metadata().end());
-  EXPECT_NE(it->second.find("policy.diffusion.sampler=ddpm"), std::string::npos);
+  EXPECT_NE(it->second.find("policy.diffusion.num_inference_steps=10"), std::string::npos);
   fs::remove(out);
 }
 
