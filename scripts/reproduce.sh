@@ -16,8 +16,9 @@
 # spinning OpenMP team collapses when the machine runs anything else).
 # SAMPLER (default "ddpm 100"): the sampler written into the evaluated F16 files (gendp bundle
 # --set): DDPM with 100 steps is the authors' sampler in simulation (spec §5); the task configs
-# keep DDIM-16 for the validation during training and for the robot's latency budget. On the
-# same Hang Mug policy and seen seeds DDPM-100 succeeded 10 / 50 times, DDIM-16 5 / 50.
+# keep DDIM-16 for the validation during training and for the robot's latency budget. Same
+# weights and seeds, all eight table evaluations: DDIM-16 -> DDPM-100 turned 60 seeds from
+# failure to success and 32 the other way (results/experiments/sampler_ddim16_vs_ddpm100/).
 # Seeds: demonstrations 0.. (gendp collect keeps the successful ones), seen-instance eval
 # 100000.., unseen-instance eval 200000.. (disjoint from the demonstrations).
 set -euo pipefail
