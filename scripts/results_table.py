@@ -29,6 +29,7 @@ def cell(folder, name):
 
 def main(folder, readme):
     rows, backbones, latency, walls, reached = [], set(), [], [], []
+    fixtures = set()  # (split, fixture); eval.json files before --fixture swapped it on test
     for suffix, label in VARIANTS:
         cells = []
         for task, _ in TASKS:
@@ -37,6 +38,7 @@ def main(folder, readme):
                 cells.append(text)
                 if r:
                     backbones.add(r["backbone"])
+                    fixtures.add((split, r.get("fixture", split)))
                     lat = r["latency"]
                     latency.append((f"{task}{suffix}_{split}", lat["fields_per_frame"]["p50_ms"],
                                     lat["policy_step"]["p50_ms"], lat["policy_step"]["p99_ms"],
@@ -57,10 +59,14 @@ def main(folder, readme):
     out += ["| " + " | ".join(r) + " |" for r in rows]
     out += ["| " + " | ".join(r) + " |" for r in PAPER]
     out.append("")
+    if all(f == "train" for _, f in fixtures):
+        fixture_text = ("both splits use the train fixture, as in the paper (one mug tree, one "
+                        "sharpener; `gendp eval --fixture test` swaps in the held-out ones)")
+    else:
+        fixture_text = "fixtures per split: " + ", ".join(
+            f"{s} instances with the {f} fixture" for s, f in sorted(fixtures))
     out.append("Seen = train instances, seeds 100000+; unseen = test instances, seeds 200000+ "
-               "(demonstrations: seeds from 0); the unseen split also swaps the fixture: Hang Mug's "
-               "test mugs hang on the test tree, Insert Pencil's test pencils go into the test "
-               "sharpener. Backbone: "
+               "(demonstrations: seeds from 0); " + fixture_text + ". Backbone: "
                + (", ".join(sorted(backbones)) if backbones else "-")
                + ". Twin results are simulated; the paper's rows are the authors' SAPIEN numbers.")
     if latency:

@@ -345,6 +345,7 @@ void RobotBody::reset_gripper(double width) {
     mb_->setJointPos(finger_joints_[f], btScalar(w * finger_upper_[f] / max_width_));
     mb_->setJointVel(finger_joints_[f], 0);
   }
+  open_peak_ = w;  // a teleported hand has no command history
   set_gripper_target(w);
   btAlignedObjectArray<btQuaternion> scratch_q;
   btAlignedObjectArray<btVector3> scratch_m;
@@ -363,6 +364,7 @@ void RobotBody::set_arm_targets(const std::vector<double>& q, const std::vector<
 
 void RobotBody::set_gripper_target(double width) {
   gripper_target_ = std::clamp(width, 0.0, max_width_);
+  open_peak_ = std::max(open_peak_, gripper_target_);
   // While a grasp is engaged the fingers hold (1 mm inside) the width they touched at instead
   // of squeezing on through the object against the grasp constraint.
   const double w = grasp_ ? std::max(gripper_target_, held_width_ - 1e-3) : gripper_target_;
@@ -473,7 +475,10 @@ void RobotBody::update_grasp() {
     return;
   }
   // Engage only while closing and not yet at the commanded width (something blocks the fingers).
+  // "Closing" is a command narrower than the widest one since the last grasp: an open hand
+  // whose fingers an object pushes apart (backing off a rim it straddles) is not a grasp.
   if (gripper_target_ >= gripper_width() - 1e-3) return;
+  if (gripper_target_ > open_peak_ - kCloseCommandM) return;
   for (btRigidBody* body : grasp_candidates_) {
     if (!fingers_touch(body)) continue;
     const btTransform hand_com = com_transform(hand_link_);
@@ -486,6 +491,7 @@ void RobotBody::update_grasp() {
     world_.bullet().addMultiBodyConstraint(grasp_.get());
     grasped_ = body;
     grasp_width_at_close_ = gripper_target_;
+    open_peak_ = gripper_target_;  // the next grasp needs the hand opened and closed again
     held_width_ = gripper_width();
     set_gripper_target(gripper_target_);
     return;

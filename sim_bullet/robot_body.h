@@ -17,10 +17,11 @@
 // opening target and their force is bounded by config.finger_force_limit_n (the Panda's
 // continuous grasp force is about 70 N).
 //
-// Grasp assist (optional, off by default): when enabled and the gripper is commanded to close,
-// a fixed constraint between the hand link and a dynamic rigid body is created only once
-// *both* finger links touch that body; it is removed as soon as the commanded opening grows
-// again. update_grasp() must be called once per physics step to apply this rule.
+// Grasp assist (optional, off by default): when enabled and the gripper is commanded to close
+// (at least kCloseCommandM narrower than its widest command since the last grasp), a fixed
+// constraint between the hand link and a dynamic rigid body is created only once *both*
+// finger links touch that body; it is removed as soon as the commanded opening grows again.
+// update_grasp() must be called once per physics step to apply this rule.
 //
 // Errors (gendp::InitError naming the file / link / joint): unreadable or malformed URDF,
 // no actuated joint, an unsupported joint type (floating, planar), an unknown link name.
@@ -135,6 +136,9 @@ class RobotBody {
   const btRigidBody* grasped_ = nullptr;
   double grasp_width_at_close_ = 0.0;
   double held_width_ = 0.0;
+  // Widest commanded opening since the last grasp engaged (see the header comment).
+  static constexpr double kCloseCommandM = 5e-3;
+  double open_peak_ = 0.0;
 };
 
 }  // namespace gendp::sim

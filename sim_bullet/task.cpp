@@ -28,6 +28,9 @@ void TaskConfig::validate() const {
   if (split != "train" && split != "test") {
     throw InitError("sim::TaskConfig: split must be 'train' or 'test', got '" + split + "'");
   }
+  if (fixture != "train" && fixture != "test") {
+    throw InitError("sim::TaskConfig: fixture must be 'train' or 'test', got '" + fixture + "'");
+  }
   const double r = physics_hz / 50.0;
   if (!std::isfinite(physics_hz) || physics_hz < 240.0 || std::fabs(r - std::round(r)) > 1e-9) {
     throw InitError("sim::TaskConfig: physics_hz must be a multiple of 50 and >= 240, got " +

@@ -35,7 +35,11 @@ constexpr int kMaxPolicySteps = 400;
 struct TaskConfig {
   std::string robot_urdf;       // empty: the repository's assets/robots/panda/panda.urdf
   std::string split = "train";  // instance split: "train" or "test"
-  double physics_hz = 250.0;    // multiple of 50, >= 240
+  // Which fixture (mug tree, sharpener) the scene uses, whatever the instance split: "train"
+  // is the paper's protocol (seed Table 1: unseen = unseen mugs / pencils; "a fixed mug
+  // tree", one sharpener), "test" the held-out fixture, a harder protocol than the paper's.
+  std::string fixture = "train";
+  double physics_hz = 250.0;  // multiple of 50, >= 240
   int max_steps = kMaxPolicySteps;
   bool grasp_assist = true;  // see RobotBody: engages only when both fingers touch
   void validate() const;     // InitError naming the field

@@ -53,7 +53,7 @@ std::vector<std::string> HangMugTask::instances(const std::string& split) const 
 
 void HangMugTask::build_objects(const TaskRandomization& r) {
   mug_ = catalog_.make(r.instance);
-  tree_ = catalog_.make(config().split == "test" ? "mug_tree_test_00" : "mug_tree_train_00");
+  tree_ = catalog_.make(config().fixture == "test" ? "mug_tree_test_00" : "mug_tree_train_00");
   tree_id_ = scene().add_object("mug_tree", rigid_spec(tree_.physics, true),
                                 yaw_pose(kTreeX, kTreeY, tree_.physics.rest_height, kTreeYaw));
   mug_id_ = scene().add_object(

@@ -29,7 +29,8 @@ std::vector<std::string> InsertPencilTask::instances(const std::string& split) c
 
 void InsertPencilTask::build_objects(const TaskRandomization& r) {
   pencil_ = catalog_.make(r.instance);
-  sharpener_ = catalog_.make(config().split == "test" ? "sharpener_test_00" : "sharpener_train_00");
+  sharpener_ =
+      catalog_.make(config().fixture == "test" ? "sharpener_test_00" : "sharpener_train_00");
   sharpener_id_ = scene().add_object(
       "sharpener", rigid_spec(sharpener_.physics, true),
       yaw_pose(kSharpenerX, kSharpenerY, sharpener_.physics.rest_height, kSharpenerYaw));

@@ -20,12 +20,17 @@ bool run_episode(TaskT& task, std::uint64_t seed, const std::string& split_insta
                  int* engaged_steps, ObjectId object) {
   task.reset(seed, split_instance);
   OracleT oracle(task, static_cast<int>(seed % OracleT::kNumGraspModes));
-  bool was_engaged = false;
+  bool was_engaged = false, released = false;
   double width_at_engage = 0.0;
   while (!task.done() && !oracle.finished()) {
     const Action10 a = oracle.next_action();
     task.step(a);
     const bool engaged = task.robot().grasp_engaged();
+    // The oracles grasp once: after the release, fingers backing off the object must not
+    // glue it to the hand again.
+    EXPECT_FALSE(released && engaged) << "seed " << seed << " step " << task.steps_taken()
+                                      << ": grasp re-engaged with the gripper open";
+    released = released || (was_engaged && !engaged);
     if (engaged && !was_engaged) {
       EXPECT_TRUE(task.robot().fingers_touch(task.scene().rigid_body(object), 2e-3))
           << "seed " << seed << " step " << task.steps_taken();
@@ -79,6 +84,23 @@ TEST(Oracle, InsertPencilSucceedsOnTrainAndTestInstances) {
   EXPECT_GE(ok, runs - 1) << ok << "/" << runs;
   EXPECT_GT(engaged, 0);
   RecordProperty("insert_pencil_success", std::to_string(ok) + "/" + std::to_string(runs));
+}
+
+// The fixture is the train tree on both splits (the paper's protocol). Regression: on these
+// test-mug seeds the open fingers backing off the rim were pushed apart, the grasp assist
+// took that for a grasp and carried the hung mug away (1006 ended held at 0.26 m).
+TEST(Oracle, HangMugReleaseStaysReleasedOnTestMugs) {
+  TaskConfig cfg;
+  cfg.split = "test";
+  ASSERT_EQ(cfg.fixture, "train");
+  HangMugTask task(cfg);
+  int engaged = 0;
+  for (const std::uint64_t seed : {1006ull, 1073ull}) {
+    task.reset(seed);  // the mug's id exists once a scene is built
+    EXPECT_TRUE((run_episode<HangMugTask, HangMugOracle>(task, seed, "", &engaged, task.mug_id())))
+        << "seed " << seed;
+  }
+  EXPECT_GT(engaged, 0);
 }
 
 // Without a grasp (gripper kept open) the oracle's motions must not accidentally "succeed":

@@ -67,6 +67,33 @@ TEST(Task, UnknownTaskOrInstanceIsAClearError) {
   bad = {};
   bad.split = "validation";
   EXPECT_THROW(make_task("hang_mug", bad), InitError);
+  bad = {};
+  bad.fixture = "unseen";
+  try {
+    make_task("hang_mug", bad);
+    ADD_FAILURE() << "a bad fixture was accepted";
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("fixture"), std::string::npos) << e.what();
+  }
+}
+
+// The paper's protocol: one fixed mug tree / sharpener, whatever the instance split; the
+// held-out fixture only when asked for.
+TEST(Task, FixtureIsTheTrainOneUnlessAskedOtherwise) {
+  for (const char* split : {"train", "test"}) {
+    for (const char* fixture : {"train", "test"}) {
+      TaskConfig cfg;
+      cfg.split = split;
+      if (std::string(fixture) == "test") cfg.fixture = fixture;
+      HangMugTask mug(cfg);
+      mug.reset(7);
+      EXPECT_EQ(mug.tree().id, std::string("mug_tree_") + fixture + "_00") << split;
+      EXPECT_EQ(mug.randomization().instance.rfind(std::string("mug_") + split + "_", 0), 0u);
+      InsertPencilTask pencil(cfg);
+      pencil.reset(7);
+      EXPECT_EQ(pencil.sharpener().id, std::string("sharpener_") + fixture + "_00") << split;
+    }
+  }
 }
 
 // The randomisation draws exactly what the documentation promises.

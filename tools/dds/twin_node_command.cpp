@@ -63,6 +63,8 @@ void register_twin_node_command(CLI::App& app) {
       "twin-node", "The Bullet twin as the robot over Cyclone DDS (cameras out, chunks in)");
   cmd->add_option("--task", args->node.task, "hang_mug or insert_pencil");
   cmd->add_option("--split", args->node.split, "instance split: train or test");
+  cmd->add_option("--fixture", args->node.fixture,
+                  "mug tree / sharpener: train (the paper's fixed fixture) or test (held out)");
   cmd->add_option("--seed", args->seed, "first episode's seed");
   cmd->add_option("--episodes", args->episodes, "episodes (seeds seed, seed + 1, ...)");
   cmd->add_option("--max-steps", args->node.max_steps, "steps per episode (0: the task's)");

@@ -24,7 +24,7 @@ namespace gendp::tools {
 namespace {
 
 struct CollectArgs {
-  std::string task = "hang_mug", split = "train", out, shard = "0/1";
+  std::string task = "hang_mug", split = "train", fixture = "train", out, shard = "0/1";
   std::int64_t episodes = 200, seed_start = 0;
   bool no_images = false;
 };
@@ -39,6 +39,7 @@ void run_collect(const CollectArgs& a) {
   }
   sim::TaskConfig cfg;
   cfg.split = a.split;
+  cfg.fixture = a.fixture;
   sim::RolloutOptions opt;
   opt.record_images = !a.no_images;
   sim::OracleRollout rollout(a.task, cfg, opt);  // InitError for an unknown task / split
@@ -91,6 +92,8 @@ void register_collect_command(CLI::App& app) {
       app.add_subcommand("collect", "Oracle demonstrations of a twin task as HDF5 episodes");
   cmd->add_option("--task", args->task, "hang_mug or insert_pencil")->required();
   cmd->add_option("--split", args->split, "instance split: train or test");
+  cmd->add_option("--fixture", args->fixture,
+                  "mug tree / sharpener: train (the paper's fixed fixture) or test (held out)");
   cmd->add_option("--episodes", args->episodes, "number of seeds to run (before sharding)");
   cmd->add_option("--seed-start", args->seed_start, "first seed");
   cmd->add_option("--out", args->out, "output folder (created if missing)");

@@ -35,7 +35,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct EvalArgs {
-  std::string policy, task, split = "test", out, shard = "0/1";
+  std::string policy, task, split = "test", fixture = "train", out, shard = "0/1";
   std::int64_t episodes = 50, seed_start = 100000;
   int videos = 3, traces = 3, threads = 0, video_view = 2, stop_on_success = 0, action_steps = 0;
   std::vector<std::string> overrides;
@@ -90,6 +90,8 @@ void run_eval(const EvalArgs& a) {
   ThreadPool pool(tc.policy.threads);
   sim::TaskConfig twin;
   twin.split = a.split;
+  twin.fixture = a.fixture;
+  twin.validate();  // names a bad --fixture before any rendering starts
   twin.robot_urdf = tc.field.robot.urdf;
   sim::PolicyRolloutOptions opt;
   opt.video_view = a.videos > 0 ? a.video_view : -1;
@@ -98,8 +100,9 @@ void run_eval(const EvalArgs& a) {
   sim::PolicyRollout rollout(task, twin, *bundle.model, tc.field.pipeline, backbone.backbone.get(),
                              tc.refs, pool, opt);
   const std::string label = tc.backbone_label();
-  std::printf("eval %s (%s split) with %s: backbone %s, %s, %d thread(s)\n", task.c_str(),
-              a.split.c_str(), a.policy.c_str(), label.c_str(), sampler.c_str(), tc.policy.threads);
+  std::printf("eval %s (%s split, %s fixture) with %s: backbone %s, %s, %d thread(s)\n",
+              task.c_str(), a.split.c_str(), a.fixture.c_str(), a.policy.c_str(), label.c_str(),
+              sampler.c_str(), tc.policy.threads);
 
   nlohmann::json episodes = nlohmann::json::array();
   std::map<std::string, std::pair<int, int>> per_instance;  // instance -> (successes, runs)
@@ -205,6 +208,7 @@ void run_eval(const EvalArgs& a) {
   const nlohmann::json report = {{"policy", a.policy},
                                  {"task", task},
                                  {"split", a.split},
+                                 {"fixture", a.fixture},
                                  {"backbone", label},
                                  {"seed_start", a.seed_start},
                                  {"episodes_requested", a.episodes},
@@ -235,7 +239,8 @@ void run_eval(const EvalArgs& a) {
 
   std::ofstream md(fs::path(a.out) / "eval.md");
   char line[512];
-  md << "# Evaluation: " << task << ", " << a.split << " instances\n\n";
+  md << "# Evaluation: " << task << ", " << a.split << " instances, " << a.fixture
+     << " fixture\n\n";
   md << "Policy `" << a.policy << "`, backbone **" << label << "**, seeds " << a.seed_start << " - "
      << (a.seed_start + a.episodes - 1) << " (shard " << a.shard << "); " << sampler << ", "
      << tc.policy.n_action_steps << " of each chunk's " << tc.policy.horizon << " actions executed"
@@ -295,6 +300,9 @@ void register_eval_command(CLI::App& app) {
       ->required();
   cmd->add_option("--task", a->task, "hang_mug or insert_pencil (default: the policy's task)");
   cmd->add_option("--split", a->split, "Object instances: train (seen) or test (unseen)")
+      ->capture_default_str();
+  cmd->add_option("--fixture", a->fixture,
+                  "Mug tree / sharpener: train (the paper's fixed fixture) or test (held out)")
       ->capture_default_str();
   cmd->add_option("--episodes", a->episodes, "Number of seeds")->capture_default_str();
   cmd->add_option("--seed-start", a->seed_start,

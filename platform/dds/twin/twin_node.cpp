@@ -43,6 +43,7 @@ PoseStampedMsg pose_msg(const Eigen::Isometry3d& t, double stamp, char* frame) {
 sim::TaskConfig task_config(const TwinNodeConfig& c) {
   sim::TaskConfig tc;
   tc.split = c.split;
+  tc.fixture = c.fixture;
   if (c.max_steps > 0) tc.max_steps = c.max_steps;
   return tc;
 }
