@@ -55,6 +55,11 @@ TEST(PolicyBundle, SetChangesTheSamplerAndKeepsEveryWeight) {
   const auto it = file.metadata().find("gendp.bundle.overrides");
   ASSERT_NE(it, file.metadata().end());
   EXPECT_NE(it->second.find("policy.diffusion.num_inference_steps=10"), std::string::npos);
+  // The committed file is itself an F16 bundle of a trained F32 file: the label says so.
+  const auto src = file.metadata().find("gendp.bundle.source");
+  ASSERT_NE(src, file.metadata().end());
+  EXPECT_EQ(src->second.rfind("hang_mug.safetensors (F16), bundled from ", 0), 0u) << src->second;
+  EXPECT_NE(src->second.find("(F32)"), std::string::npos) << src->second;
   fs::remove(out);
 }
 

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <map>
+#include <set>
+#include <string>
 
 #include "core/init_error.h"
 #include "core/policy_weights.h"
@@ -38,6 +40,7 @@ std::size_t write_f16_bundle(const std::string& source, const std::string& out,
     tensors[s.name].assign(t.begin(), t.end());
   }
   std::map<std::string, std::string, std::less<>> extra;
+  std::string source_label = std::filesystem::path(source).filename().string();
   {
     const SafetensorsFile file = SafetensorsFile::read(source);
     for (const auto& [key, value] : file.metadata()) {
@@ -46,8 +49,19 @@ std::size_t write_f16_bundle(const std::string& source, const std::string& out,
         continue;
       extra[key] = value;
     }
+    // The source's own weight dtype (a bundle may be bundled again, e.g. with other --set),
+    // and what it was bundled from, so the chain back to the trained file stays visible.
+    std::set<std::string> dtypes;
+    for (const TensorSpec& s : policy_tensor_specs(c)) {
+      if (const TensorInfo* t = file.find(s.name)) dtypes.insert(dtype_name(t->dtype));
+    }
+    std::string joined;
+    for (const auto& d : dtypes) joined += (joined.empty() ? "" : "/") + d;
+    source_label += " (" + joined + ")";
+    if (const auto it = file.metadata().find("gendp.bundle.source"); it != file.metadata().end())
+      source_label += ", bundled from " + it->second;
   }
-  extra["gendp.bundle.source"] = std::filesystem::path(source).filename().string() + " (F32)";
+  extra["gendp.bundle.source"] = source_label;
   if (!overrides.empty()) {
     extra[kTaskConfigMetadataKey] = b.task.resolved_yaml;
     std::string joined;
