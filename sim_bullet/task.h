@@ -41,7 +41,7 @@ struct TaskConfig {
   std::string fixture = "train";
   double physics_hz = 250.0;  // multiple of 50, >= 240
   int max_steps = kMaxPolicySteps;
-  bool grasp_assist = true;  // see RobotBody: engages only when both fingers touch
+  bool grasp_assist = true;  // see RobotBody: on a close command, once both fingers touch
   void validate() const;     // InitError naming the field
 };
 
