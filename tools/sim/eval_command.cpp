@@ -90,8 +90,7 @@ void run_eval(const EvalArgs& a) {
   ThreadPool pool(tc.policy.threads);
   sim::TaskConfig twin;
   twin.split = a.split;
-  twin.fixture = a.fixture;
-  twin.validate();  // names a bad --fixture before any rendering starts
+  twin.fixture = a.fixture;  // validated with the rest of the twin's config by the task
   twin.robot_urdf = tc.field.robot.urdf;
   sim::PolicyRolloutOptions opt;
   opt.video_view = a.videos > 0 ? a.video_view : -1;
