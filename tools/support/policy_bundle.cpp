@@ -10,6 +10,19 @@
 #include "core/safetensors.h"
 
 namespace gendp::tools {
+namespace {
+
+template <typename Range>
+std::string join(const Range& items, const char* separator) {
+  std::string out;
+  for (const auto& item : items) {
+    if (!out.empty()) out.append(separator);
+    out.append(item);
+  }
+  return out;
+}
+
+}  // namespace
 
 PolicyBundle load_policy_bundle(const std::string& path, int threads,
                                 const std::vector<std::string>& overrides) {
@@ -34,39 +47,31 @@ std::size_t write_f16_bundle(const std::string& source, const std::string& out,
                              const std::vector<std::string>& overrides) {
   const PolicyBundle b = load_policy_bundle(source, 0, overrides);
   const PolicyConfig& c = b.model->config();
+  const SafetensorsFile file = SafetensorsFile::read(source);
   std::map<std::string, std::vector<float>> tensors;
+  std::set<std::string> source_dtypes;  // a bundle may be bundled again (other --set)
   for (const TensorSpec& s : policy_tensor_specs(c)) {
     const auto t = b.model->weights().tensor(s.name);
     tensors[s.name].assign(t.begin(), t.end());
+    if (const TensorInfo* info = file.find(s.name)) source_dtypes.insert(dtype_name(info->dtype));
   }
   std::map<std::string, std::string, std::less<>> extra;
-  std::string source_label = std::filesystem::path(source).filename().string();
-  {
-    const SafetensorsFile file = SafetensorsFile::read(source);
-    for (const auto& [key, value] : file.metadata()) {
-      if (key.rfind("gendp.policy.", 0) == 0 || key.rfind("gendp.normalizer.", 0) == 0 ||
-          key == "gendp.format")
-        continue;
-      extra[key] = value;
-    }
-    // The source's own weight dtype (a bundle may be bundled again, e.g. with other --set),
-    // and what it was bundled from, so the chain back to the trained file stays visible.
-    std::set<std::string> dtypes;
-    for (const TensorSpec& s : policy_tensor_specs(c)) {
-      if (const TensorInfo* t = file.find(s.name)) dtypes.insert(dtype_name(t->dtype));
-    }
-    std::string joined;
-    for (const auto& d : dtypes) joined += (joined.empty() ? "" : "/") + d;
-    source_label += " (" + joined + ")";
-    if (const auto it = file.metadata().find("gendp.bundle.source"); it != file.metadata().end())
-      source_label += ", bundled from " + it->second;
+  for (const auto& [key, value] : file.metadata()) {
+    if (key.rfind("gendp.policy.", 0) == 0 || key.rfind("gendp.normalizer.", 0) == 0 ||
+        key == "gendp.format")
+      continue;
+    extra[key] = value;
   }
+  // The source's own weight dtype and what it was bundled from, so the chain back to the
+  // trained file stays visible.
+  std::string source_label =
+      std::filesystem::path(source).filename().string() + " (" + join(source_dtypes, "/") + ")";
+  if (const auto it = file.metadata().find("gendp.bundle.source"); it != file.metadata().end())
+    source_label += ", bundled from " + it->second;
   extra["gendp.bundle.source"] = source_label;
   if (!overrides.empty()) {
     extra[kTaskConfigMetadataKey] = b.task.resolved_yaml;
-    std::string joined;
-    for (const auto& o : overrides) joined += (joined.empty() ? "" : ", ") + o;
-    extra["gendp.bundle.overrides"] = joined;
+    extra["gendp.bundle.overrides"] = join(overrides, ", ");
   }
   const auto dir = std::filesystem::path(out).parent_path();
   if (!dir.empty()) std::filesystem::create_directories(dir);
