@@ -172,6 +172,21 @@ const char* HangMugOracle::phase_name() const {
   return "unknown";
 }
 
+double HangMugOracle::noise_scale() const {
+  switch (phase_) {
+    case Phase::kPreGrasp:
+    case Phase::kLift:
+    case Phase::kAbovePreHang:
+    case Phase::kPreHang:
+      return 1.0;
+    case Phase::kThread:
+    case Phase::kLower:
+      return 0.5;
+    default:
+      return 0.0;
+  }
+}
+
 Action10 HangMugOracle::next_action() {
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   auto lifted = [&](const Eigen::Isometry3d& t, double dz) {

@@ -25,6 +25,10 @@ class HangMugOracle {
   bool finished() const { return phase_ == Phase::kDone; }
   const char* phase_name() const;
   int grasp_mode() const { return mode_; }
+  // How much of the demonstration noise (sim::ActionNoise) the current phase takes: full
+  // while reaching and carrying, half while threading and lowering onto the branch (a
+  // handle's ~1 cm clearance), none while descending onto the rim, closing and letting go.
+  double noise_scale() const;
   // The planned mug pose on the branch and the point of the handle opening (mug frame) that
   // is put on the branch's centre line.
   const Eigen::Isometry3d& hang_pose() const { return hang_mug_; }

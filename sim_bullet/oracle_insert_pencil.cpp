@@ -106,6 +106,20 @@ const char* InsertPencilOracle::phase_name() const {
   return "unknown";
 }
 
+double InsertPencilOracle::noise_scale() const {
+  switch (phase_) {
+    case Phase::kPreGrasp:
+    case Phase::kLift:
+    case Phase::kAbovePreInsert:
+    case Phase::kPreInsert:
+      return 1.0;
+    case Phase::kInsert:
+      return 0.5;
+    default:
+      return 0.0;
+  }
+}
+
 Action10 InsertPencilOracle::next_action() {
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   auto lifted = [&](const Eigen::Isometry3d& t, double dz) {

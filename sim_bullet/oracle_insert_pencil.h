@@ -27,6 +27,10 @@ class InsertPencilOracle {
   bool finished() const { return phase_ == Phase::kDone; }
   const char* phase_name() const;
   int grasp_mode() const { return mode_; }
+  // How much of the demonstration noise (sim::ActionNoise) the current phase takes: full
+  // while reaching and carrying, half while inserting, none while descending onto the
+  // pencil, closing and letting go.
+  double noise_scale() const;
 
  private:
   enum class Phase {

@@ -25,6 +25,7 @@ struct AnyOracle {
   std::unique_ptr<InsertPencilOracle> pencil;
   Action10 next() { return hang ? hang->next_action() : pencil->next_action(); }
   bool finished() const { return hang ? hang->finished() : pencil->finished(); }
+  double noise_scale() const { return hang ? hang->noise_scale() : pencil->noise_scale(); }
 };
 
 void push_pose7(std::vector<double>& out, const Eigen::Isometry3d& t, double gripper) {
@@ -76,6 +77,8 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
 
   const Eigen::Isometry3d base = to_isometry(task.robot_base());
   Eigen::Isometry3d prev_tcp = task.controller().tcp_pose();
+  ActionNoise noise(options_.action_noise, seed);
+  double noise_sq = 0.0;
   bool first = true;
   while (!task.done() && !oracle.finished()) {
     RobotBody& robot = task.robot();
@@ -110,13 +113,19 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
     // Action.
     const Action10 a = oracle.next();
     push_pose7(e.cartesian_action, action_pose(a), a[9]);
-    task.step(a);
+    if (options_.action_noise.enabled()) {
+      task.step(noise.perturb(a, oracle.noise_scale()));
+      noise_sq += noise.last_offset().squaredNorm();
+    } else {
+      task.step(a);
+    }
     const auto& qt = task.controller().last_joint_target();
     e.joint_action.insert(e.joint_action.end(), qt.begin(), qt.end());
     e.joint_action.push_back(a[9]);
     ++e.frames;
   }
   result.steps = task.steps_taken();
+  if (e.frames > 0) result.noise_rms_m = std::sqrt(noise_sq / e.frames);
   result.success = task.success();
   if (options_.record_images && cameras_.recorded_frames() != e.frames) {
     throw InitError("sim::OracleRollout: recorded frames differ from steps");

@@ -6,9 +6,15 @@
 // episode ends when the oracle is done or after TaskConfig::max_steps; success is the task's
 // criterion on the final state.
 //
+// With RolloutOptions::action_noise on (DART, sim_bullet/action_noise.h) the task executes
+// the oracle's command plus a drifting TCP offset, while cartesian_action records the clean
+// command: the label that leads back to the oracle's path.
+//
 // Recorded per frame (one arm):
-//   cartesian_action (7)      commanded TCP xyz + Euler (static xyz) + gripper width
+//   cartesian_action (7)      commanded TCP xyz + Euler (static xyz) + gripper width (the
+//                             oracle's command, without the injected noise)
 //   joint_action (8)          the controller's IK joint target of the last 50 Hz tick + width
+//                             (of the executed command, noise included)
 //   observations/joint_pos (8)       7 arm joints + gripper width
 //   observations/full_joint_pos (9)  7 arm joints + both finger joints
 //   observations/joint_vel (9)       their velocities
@@ -27,6 +33,7 @@
 #include <vector>
 
 #include "platform/episode_file.h"
+#include "sim_bullet/action_noise.h"
 #include "sim_bullet/camera_rig.h"
 #include "sim_bullet/rasterizer.h"
 #include "sim_bullet/task.h"
@@ -38,6 +45,7 @@ struct RolloutOptions {
   bool record_images = true;
   CameraRigConfig cameras;
   RasterizerConfig raster;
+  ActionNoiseConfig action_noise;  // off by default
 };
 
 struct RolloutResult {
@@ -45,7 +53,8 @@ struct RolloutResult {
   int steps = 0;
   std::string instance;
   int grasp_mode = 0;
-  Episode episode;  // frames == steps (empty views when record_images is false)
+  double noise_rms_m = 0.0;  // RMS of the executed TCP offset over the episode (0: no noise)
+  Episode episode;           // frames == steps (empty views when record_images is false)
 };
 
 class OracleRollout {

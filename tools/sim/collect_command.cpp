@@ -1,14 +1,19 @@
 // gendp collect --task hang_mug --split train --episodes 200 --seed-start S --out DIR
-//               [--shard k/n] [--no-images]
+//               [--shard k/n] [--no-images] [--action-noise SIGMA_M [--noise-correlation RHO]]
 // Runs the task's privileged-state oracle for seeds S .. S + episodes - 1 (this shard's share:
 // the seeds whose index i has i % n == k) and writes every SUCCESSFUL run as
 // DIR/episode_<seed>.hdf5 (authors' layout, platform/episode_file.h: written to a temporary
 // name and renamed when complete, so an interrupted collect leaves only complete episodes).
 // Failed runs are counted and reported, never written. A progress bar shows the count.
+// --action-noise injects DART noise (sim_bullet/action_noise.h): the arm executes the oracle's
+// command plus a drifting TCP offset of that standard deviation per axis, the episode records
+// the clean command.
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -27,6 +32,7 @@ struct CollectArgs {
   std::string task = "hang_mug", split = "train", fixture = "train", out, shard = "0/1";
   std::int64_t episodes = 200, seed_start = 0;
   bool no_images = false;
+  sim::ActionNoiseConfig noise;
 };
 
 void run_collect(const CollectArgs& a) {
@@ -42,6 +48,8 @@ void run_collect(const CollectArgs& a) {
   cfg.fixture = a.fixture;
   sim::RolloutOptions opt;
   opt.record_images = !a.no_images;
+  opt.action_noise = a.noise;
+  a.noise.validate();
   sim::OracleRollout rollout(a.task, cfg, opt);  // InitError for an unknown task / split
 
   std::int64_t mine = 0;
@@ -49,7 +57,7 @@ void run_collect(const CollectArgs& a) {
   ProgressBar bar("collect " + a.task, mine);
   std::int64_t done = 0, written = 0, failed = 0, steps = 0;
   std::string failed_seeds;
-  double physics_s = 0.0;
+  double physics_s = 0.0, noise_sq = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::int64_t i = 0; i < a.episodes; ++i) {
     if (i % n != k) continue;
@@ -58,6 +66,7 @@ void run_collect(const CollectArgs& a) {
     sim::RolloutResult r = rollout.run(seed);
     physics_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ep).count();
     steps += r.steps;
+    noise_sq += r.noise_rms_m * r.noise_rms_m * r.steps;
     if (r.success) {
       // Without images an episode cannot be a demonstration: success is only counted.
       if (!a.no_images)
@@ -81,6 +90,13 @@ void run_collect(const CollectArgs& a) {
       a.no_images ? "were counted only (--no-images)" : ("were written to " + a.out).c_str(),
       static_cast<long long>(failed), steps / std::max(physics_s, 1e-9),
       60.0 * done / std::max(wall, 1e-9));
+  if (a.noise.enabled()) {
+    std::printf(
+        "action noise: sigma %.4f m per axis, correlation %.3f; executed offset RMS (3-D norm) "
+        "%.4f m\n",
+        a.noise.position_sigma_m, a.noise.correlation,
+        std::sqrt(noise_sq / std::max<double>(steps, 1)));
+  }
   if (!failed_seeds.empty()) std::printf("failed seeds: %s\n", failed_seeds.c_str());
 }
 
@@ -100,6 +116,10 @@ void register_collect_command(CLI::App& app) {
   cmd->add_option("--shard", args->shard, "k/n: run the seeds with index % n == k");
   cmd->add_flag("--no-images", args->no_images,
                 "physics only: count oracle successes and time them, write nothing");
+  cmd->add_option("--action-noise", args->noise.position_sigma_m,
+                  "DART noise: sd (m) per axis of the executed TCP offset; 0 = off");
+  cmd->add_option("--noise-correlation", args->noise.correlation,
+                  "AR(1) coefficient of that offset per 10 Hz step, in [0, 1)");
   cmd->callback([args] { run_collect(*args); });
 }
 
