@@ -29,7 +29,7 @@ class InsertPencilOracle {
   int grasp_mode() const { return mode_; }
   // How much of the demonstration noise (sim::ActionNoise) the current phase takes: full
   // while reaching and carrying, half while inserting, none while descending onto the
-  // pencil, closing and letting go.
+  // pencil, closing and once it is in (the pencil stays gripped).
   double noise_scale() const;
 
  private:

@@ -26,6 +26,7 @@ struct AnyOracle {
   Action10 next() { return hang ? hang->next_action() : pencil->next_action(); }
   bool finished() const { return hang ? hang->finished() : pencil->finished(); }
   double noise_scale() const { return hang ? hang->noise_scale() : pencil->noise_scale(); }
+  const char* phase_name() const { return hang ? hang->phase_name() : pencil->phase_name(); }
 };
 
 void push_pose7(std::vector<double>& out, const Eigen::Isometry3d& t, double gripper) {
@@ -113,11 +114,14 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
     // Action.
     const Action10 a = oracle.next();
     push_pose7(e.cartesian_action, action_pose(a), a[9]);
+    result.phases.push_back(oracle.phase_name());
     if (options_.action_noise.enabled()) {
       task.step(noise.perturb(a, oracle.noise_scale()));
       noise_sq += noise.last_offset().squaredNorm();
+      result.noise_offset_m.push_back(noise.last_offset().norm());
     } else {
       task.step(a);
+      result.noise_offset_m.push_back(0.0);
     }
     const auto& qt = task.controller().last_joint_target();
     e.joint_action.insert(e.joint_action.end(), qt.begin(), qt.end());

@@ -7,8 +7,9 @@
 // criterion on the final state.
 //
 // With RolloutOptions::action_noise on (DART, sim_bullet/action_noise.h) the task executes
-// the oracle's command plus a drifting TCP offset, while cartesian_action records the clean
-// command: the label that leads back to the oracle's path.
+// the oracle's command plus a drifting TCP offset, while cartesian_action records the
+// oracle's command: the label that leads back to its path (action_noise.h says where the
+// oracles' measured-state decisions make that path depend on the noise).
 //
 // Recorded per frame (one arm):
 //   cartesian_action (7)      commanded TCP xyz + Euler (static xyz) + gripper width (the
@@ -54,7 +55,11 @@ struct RolloutResult {
   std::string instance;
   int grasp_mode = 0;
   double noise_rms_m = 0.0;  // RMS of the executed TCP offset over the episode (0: no noise)
-  Episode episode;           // frames == steps (empty views when record_images is false)
+  // Per step: the oracle's phase after computing the action, and the norm of the executed
+  // TCP offset (m; all 0 without noise).
+  std::vector<const char*> phases;
+  std::vector<double> noise_offset_m;
+  Episode episode;  // frames == steps (empty views when record_images is false)
 };
 
 class OracleRollout {

@@ -2,10 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "core/init_error.h"
+#include "kernels/philox.h"
 #include "sim_bullet/oracle_rollout.h"
 
 namespace gendp::sim {
@@ -21,12 +25,15 @@ TEST(ActionNoise, StationaryDriftHasTheConfiguredSpreadAndCorrelation) {
   cfg.correlation = 0.9;
   ActionNoise noise(cfg, 7);
   const int n = 40000;
-  std::vector<double> x;
+  std::vector<double> x, y;
   for (int t = 0; t < n; ++t) {
     const Action10 out = noise.perturb(some_action(), 1.0);
     // Only the position moves; rotation and gripper are the oracle's.
     for (int i = 3; i < 10; ++i) ASSERT_EQ(out[i], some_action()[i]);
-    if (t >= 100) x.push_back(out[0] - some_action()[0]);
+    if (t >= 100) {
+      x.push_back(out[0] - some_action()[0]);
+      y.push_back(out[1] - some_action()[1]);
+    }
   }
   double mean = 0, var = 0, lag = 0;
   for (double v : x) mean += v;
@@ -35,6 +42,12 @@ TEST(ActionNoise, StationaryDriftHasTheConfiguredSpreadAndCorrelation) {
     var += (x[i] - mean) * (x[i] - mean);
     if (i > 0) lag += (x[i] - mean) * (x[i - 1] - mean);
   }
+  double cross = 0, var_y = 0;
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    cross += (x[i] - mean) * y[i];
+    var_y += y[i] * y[i];
+  }
+  EXPECT_LT(std::fabs(cross / std::sqrt(var * var_y)), 0.05);  // the axes are independent
   const double sd = std::sqrt(var / x.size());
   EXPECT_NEAR(sd, 0.01, 0.001);
   EXPECT_NEAR(lag / var, 0.9, 0.02);
@@ -44,18 +57,57 @@ TEST(ActionNoise, StationaryDriftHasTheConfiguredSpreadAndCorrelation) {
 TEST(ActionNoise, GainFollowsThePhaseScaleWithoutJumps) {
   ActionNoiseConfig cfg;
   cfg.position_sigma_m = 0.02;
-  ActionNoise noise(cfg, 3);
+  // `full` always runs at scale 1; `gated` shares its seed, so the same AR(1) state, and
+  // differs only by its gain.
+  ActionNoise gated(cfg, 3), full(cfg, 3);
   // Scale 0 from the start: the clean action, bit for bit.
   for (int t = 0; t < 5; ++t) {
-    const Action10 out = noise.perturb(some_action(), 0.0);
-    EXPECT_EQ(out, some_action());
+    EXPECT_EQ(gated.perturb(some_action(), 0.0), some_action());
+    full.perturb(some_action(), 1.0);
   }
-  for (int t = 0; t < 20; ++t) noise.perturb(some_action(), 1.0);
-  EXPECT_GT(noise.last_offset().norm(), 0.0);
-  // Back to scale 0: the offset is gone after 1 / kGainStep steps, and shrinks on the way.
-  const int ramp = static_cast<int>(std::ceil(1.0 / ActionNoise::kGainStep));
-  for (int t = 0; t < ramp; ++t) noise.perturb(some_action(), 0.0);
-  EXPECT_EQ(noise.last_offset().norm(), 0.0);
+  // Up to scale 1 and back to 0: the gain moves by kGainStep per step.
+  const double g = ActionNoise::kGainStep;
+  const int ramp = static_cast<int>(std::ceil(1.0 / g));
+  for (int t = 0; t < 20; ++t) {
+    gated.perturb(some_action(), 1.0);
+    full.perturb(some_action(), 1.0);
+    const double gain = std::min(1.0, g * (t + 1));
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(gated.last_offset()[i], gain * full.last_offset()[i]);
+  }
+  ASSERT_GT(full.last_offset().norm(), 0.0);
+  for (int t = 0; t < ramp; ++t) {
+    gated.perturb(some_action(), 0.0);
+    full.perturb(some_action(), 1.0);
+    const double gain = std::max(0.0, 1.0 - g * (t + 1));
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(gated.last_offset()[i], gain * full.last_offset()[i]);
+  }
+  EXPECT_EQ(gated.last_offset().norm(), 0.0);
+  // A scale between: the gain settles on it.
+  for (int t = 0; t < 10; ++t) {
+    gated.perturb(some_action(), 0.5);
+    full.perturb(some_action(), 1.0);
+  }
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(gated.last_offset()[i], 0.5 * full.last_offset()[i]);
+}
+
+// The offsets are the documented recursion over Philox elements 3t..3t+2, one per axis.
+TEST(ActionNoise, OffsetsAreTheDocumentedRecursionOverPhilox) {
+  ActionNoiseConfig cfg;
+  cfg.position_sigma_m = 0.01;
+  cfg.correlation = 0.8;
+  const std::uint64_t seed = 21;
+  ActionNoise noise(cfg, seed);
+  const double k = std::sqrt(1.0 - 0.8 * 0.8) * 0.01;
+  Eigen::Vector3d o = Eigen::Vector3d::Zero();
+  double gain = 0.0;
+  for (int t = 0; t < 50; ++t) {
+    std::array<float, 3> n{};
+    kernels::philox_normal_ref(seed, ActionNoise::kActionNoiseStream, 3 * t, n);
+    for (int i = 0; i < 3; ++i) o[i] = 0.8 * o[i] + k * n[i];
+    gain = std::min(1.0, gain + ActionNoise::kGainStep);
+    const Action10 out = noise.perturb(some_action(), 1.0);
+    for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(out[i], some_action()[i] + gain * o[i]) << t;
+  }
 }
 
 TEST(ActionNoise, IsAFunctionOfTheSeed) {
@@ -82,7 +134,12 @@ TEST(ActionNoise, BadConfigIsAnInitErrorNamingTheField) {
   }
   cfg.position_sigma_m = 0.01;
   cfg.correlation = 1.0;
-  EXPECT_THROW(ActionNoise(cfg, 0), InitError);
+  try {
+    ActionNoise n(cfg, 0);
+    FAIL() << "correlation 1 accepted";
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("correlation"), std::string::npos);
+  }
 }
 
 TEST(ActionNoise, RolloutRecordsTheCleanCommandAndExecutesTheNoisyOne) {
@@ -98,6 +155,36 @@ TEST(ActionNoise, RolloutRecordsTheCleanCommandAndExecutesTheNoisyOne) {
   EXPECT_NE(rc.episode.ee_pos, rn.episode.ee_pos);  // the arm went where the noise sent it
   EXPECT_EQ(rc.noise_rms_m, 0.0);
   EXPECT_GT(rn.noise_rms_m, 0.0);
+}
+
+// A whole noisy Hang Mug demonstration: the executed offset follows the oracle's phases
+// (none while closing on the rim or letting go, some while carrying), and it still succeeds.
+TEST(ActionNoise, HangMugRolloutGatesTheNoiseByPhase) {
+  RolloutOptions opt;
+  opt.record_images = false;
+  opt.action_noise.position_sigma_m = 0.01;
+  OracleRollout rollout("hang_mug", TaskConfig{}, opt);
+  const RolloutResult r = rollout.run(1);
+  ASSERT_EQ(r.phases.size(), static_cast<std::size_t>(r.steps));
+  ASSERT_EQ(r.noise_offset_m.size(), r.phases.size());
+  EXPECT_TRUE(r.success);
+  int carried = 0, closing = 0;
+  double carry_max = 0.0;
+  for (std::size_t t = 4; t < r.phases.size(); ++t) {
+    const std::string phase = r.phases[t], before = r.phases[t - 4];
+    // Four steps (1 / kGainStep) into a zero-scale phase the offset is gone.
+    if (phase == before && (phase == "close" || phase == "tilt" || phase == "open")) {
+      EXPECT_EQ(r.noise_offset_m[t], 0.0) << phase << " step " << t;
+      closing += phase == "close";
+    }
+    if (phase == "above_pre_hang") {
+      ++carried;
+      carry_max = std::max(carry_max, r.noise_offset_m[t]);
+    }
+  }
+  EXPECT_GT(closing, 0);
+  EXPECT_GT(carried, 0);
+  EXPECT_GT(carry_max, 0.002);
 }
 
 }  // namespace

@@ -117,9 +117,11 @@ void register_collect_command(CLI::App& app) {
   cmd->add_flag("--no-images", args->no_images,
                 "physics only: count oracle successes and time them, write nothing");
   cmd->add_option("--action-noise", args->noise.position_sigma_m,
-                  "DART noise: sd (m) per axis of the executed TCP offset; 0 = off");
+                  "DART noise: sd (m) per axis of the executed TCP offset, in [0, 0.05]; 0 = off")
+      ->check(CLI::Range(0.0, 0.05));
   cmd->add_option("--noise-correlation", args->noise.correlation,
-                  "AR(1) coefficient of that offset per 10 Hz step, in [0, 1)");
+                  "AR(1) coefficient of that offset per 10 Hz step, in [0, 1)")
+      ->check(CLI::Range(0.0, 0.999999));
   cmd->callback([args] { run_collect(*args); });
 }
 
