@@ -8,8 +8,9 @@
 Per traced episode: the lift (the mug 3 cm above where it started), the release (the gripper
 width 5 mm above its smallest in the five steps after the lift), and whether the mug was in
 the success criterion's box at the release (height in (0.1, 0.3) m, within 0.1 m in xy of the
-holder at the tree's origin, sim_bullet/task_hang_mug.h). Prints the counts and the spread
-(interquartile range) of the TCP position at the releases in the box.
+holder at the tree's origin, sim_bullet/task_hang_mug.h). Prints the counts, the spread
+(interquartile range) of the TCP position at the releases in the box, and for those that ended
+hanging and those that fell the median height of the mug's base and of the TCP above it.
 """
 import csv
 import glob
@@ -46,7 +47,8 @@ def main(out):
         r = rows[rel]
         d = ((r["object_x"] - HOLDER_XY[0]) ** 2 + (r["object_y"] - HOLDER_XY[1]) ** 2) ** 0.5
         if 0.1 < r["object_z"] < 0.3 and d < 0.1:
-            in_box.append((r["tcp_x"], r["tcp_y"], r["tcp_z"], rows[-1]["success"] > 0))
+            in_box.append((r["tcp_x"], r["tcp_y"], r["tcp_z"], rows[-1]["success"] > 0,
+                           r["object_z"], r["tcp_z"] - r["object_z"]))
     print(f"{len(files)} traced episodes: {lifted} lifted the mug, {released} opened the gripper "
           f"after lifting it, {len(in_box)} of those with the mug in the criterion's box, "
           f"{sum(1 for b in in_box if b[3])} of which ended in success")
@@ -54,6 +56,15 @@ def main(out):
         for k, axis in enumerate("xyz"):
             lo, hi = quartiles([b[k] for b in in_box])
             print(f"  TCP {axis} at those releases: interquartile range {100 * (hi - lo):.1f} cm")
+    # Heights at the release, split by the end: a mug whose handle rests on the branch is held
+    # up by it (lowered further, it turns about the branch, so its base rises towards the
+    # TCP); one whose handle missed the branch goes down past it upright in the fingers.
+    for label, ok in (("ended hanging", True), ("fell", False)):
+        sel = [b for b in in_box if b[3] == ok]
+        if sel:
+            print(f"  in-box releases that {label} ({len(sel)}): median mug base height "
+                  f"{100 * statistics.median(b[4] for b in sel):.1f} cm, median TCP height above "
+                  f"the base {100 * statistics.median(b[5] for b in sel):.1f} cm")
 
 
 if __name__ == "__main__":
