@@ -79,7 +79,6 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
   const Eigen::Isometry3d base = to_isometry(task.robot_base());
   Eigen::Isometry3d prev_tcp = task.controller().tcp_pose();
   ActionNoise noise(options_.action_noise, seed);
-  double noise_sq = 0.0;
   bool first = true;
   while (!task.done() && !oracle.finished()) {
     RobotBody& robot = task.robot();
@@ -117,7 +116,6 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
     result.phases.push_back(oracle.phase_name());
     if (options_.action_noise.enabled()) {
       task.step(noise.perturb(a, oracle.noise_scale()));
-      noise_sq += noise.last_offset().squaredNorm();
       result.noise_offset_m.push_back(noise.last_offset().norm());
     } else {
       task.step(a);
@@ -129,6 +127,8 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
     ++e.frames;
   }
   result.steps = task.steps_taken();
+  double noise_sq = 0.0;
+  for (double d : result.noise_offset_m) noise_sq += d * d;
   if (e.frames > 0) result.noise_rms_m = std::sqrt(noise_sq / e.frames);
   result.success = task.success();
   if (options_.record_images && cameras_.recorded_frames() != e.frames) {
