@@ -38,6 +38,9 @@ train:
   # bundled policies were trained).
   augment_shift_m: 0
   augment_yaw_deg: 0
+  # Dropout before the encoder's last Linear, training only (spec §4: 0.4; the bundled
+  # policies were trained with it).
+  encoder_dropout: 0.4
 # The policy: the cpu preset's sizes (configs/policy_cpu.yaml says how they were chosen),
 # encoder sized for this task's field.
 policy:

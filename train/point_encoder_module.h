@@ -43,6 +43,8 @@ class PointNet2EncoderImpl : public torch::nn::Module {
   torch::Tensor forward(torch::Tensor fields);
 
   const PointEncoderConfig& config() const { return config_; }
+  // The head's dropout probability in training mode (0.4 as built, spec §4).
+  void set_head_dropout(double p) { drop1->options.p(p); }
 
   SetAbstraction sa1{nullptr}, sa2{nullptr}, sa3{nullptr};
   torch::nn::Linear fc1{nullptr}, fc2{nullptr};

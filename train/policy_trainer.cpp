@@ -41,6 +41,7 @@ void TrainConfig::validate() const {
     bad("augment_shift_m", "must be in [0, 0.2] m");
   if (!(augment_yaw_deg >= 0 && augment_yaw_deg <= 180))
     bad("augment_yaw_deg", "must be in [0, 180] degrees");
+  if (!(encoder_dropout >= 0 && encoder_dropout < 1)) bad("encoder_dropout", "must be in [0, 1)");
 }
 
 namespace {
@@ -135,6 +136,7 @@ PolicyTrainer::PolicyTrainer(const PolicyConfig& policy, const TrainConfig& trai
   set_blas_threads(1);  // torch threads the ops; BLAS workers would only spin (blas_threads.h)
   torch::manual_seed(draw_seed(cfg_.seed, -1, 0));  // weight initialisation
   net_ = PolicyNet(policy_);
+  net_->obs_encoder->set_head_dropout(cfg_.encoder_dropout);
   opt_ = std::make_unique<torch::optim::AdamW>(net_->parameters(),
                                                torch::optim::AdamWOptions(cfg_.lr)
                                                    .betas({cfg_.beta1, cfg_.beta2})

@@ -53,6 +53,9 @@ struct TrainConfig {
   double augment_shift_m = 0;
   double augment_yaw_deg = 0;
   bool augments() const { return augment_shift_m > 0 || augment_yaw_deg > 0; }
+  // Dropout before the encoder's last Linear while training (spec §4: 0.4). Inference never
+  // drops, so this changes only how the weights are learned.
+  double encoder_dropout = 0.4;
 
   // Throws InitError naming the field.
   void validate() const;

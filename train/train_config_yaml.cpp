@@ -8,7 +8,7 @@ TrainConfig parse_train_config(const YAML::Node& root, const std::string& source
   s.allow_only({"steps", "batch_size", "lr", "betas", "weight_decay", "warmup_steps", "ema_power",
                 "ema_max_decay", "grad_clip_norm", "seed", "checkpoint_every", "val_every",
                 "val_batches", "val_ratio", "log_every", "threads", "symmetric_gripper",
-                "augment_shift_m", "augment_yaw_deg"});
+                "augment_shift_m", "augment_yaw_deg", "encoder_dropout"});
   s.get("steps", c.steps);
   s.get("batch_size", c.batch_size);
   s.get("lr", c.lr);
@@ -33,6 +33,7 @@ TrainConfig parse_train_config(const YAML::Node& root, const std::string& source
   s.get("symmetric_gripper", c.symmetric_gripper);
   s.get("augment_shift_m", c.augment_shift_m);
   s.get("augment_yaw_deg", c.augment_yaw_deg);
+  s.get("encoder_dropout", c.encoder_dropout);
   try {
     c.validate();
   } catch (const InitError& e) {

@@ -185,6 +185,29 @@ TEST(PolicyTrainer, AugmentedRunResumesBitIdenticallyAndDiffersFromPlain) {
   EXPECT_TRUE(differs);
 }
 
+// train.encoder_dropout reaches the trained network: in training mode its encoder is
+// deterministic at 0 and not at the spec's 0.4; the learned weights differ.
+TEST(PolicyTrainer, EncoderDropoutIsTheConfiguredOne) {
+  TrainConfig none = tiny_train(41);
+  none.encoder_dropout = 0;
+  PolicyTrainer a(tiny_policy(), none, episodes(0, 3), {});
+  PolicyTrainer b(tiny_policy(), tiny_train(41), episodes(0, 3), {});
+  const auto fields = torch::rand({4, 4, 64});
+  for (PolicyTrainer* t : {&a, &b}) {
+    auto& enc = t->network()->obs_encoder;
+    enc->train();
+    const bool same = torch::equal(enc->forward(fields), enc->forward(fields));
+    EXPECT_EQ(same, t == &a);
+  }
+  const ScratchDir sa("gendp_train_drop_a"), sb("gendp_train_drop_b");
+  a.run(sa.string(), nullptr, nullptr);
+  b.run(sb.string(), nullptr, nullptr);
+  const auto pa = params(a), pb = params(b);
+  bool differs = false;
+  for (std::size_t i = 0; i < pa.size(); ++i) differs = differs || !torch::equal(pa[i], pb[i]);
+  EXPECT_TRUE(differs);
+}
+
 TEST(PolicyTrainer, StopFlagCheckpointsWhereItStopped) {
   const ScratchDir sd("gendp_train_stop");
   const fs::path& d = sd.path;

@@ -127,12 +127,14 @@ TEST(TrainConfigYaml, ReadsEveryKeyAndNamesBadOnes) {
   const auto c = parse_train_config(
       YAML::Load("train: {steps: 100, batch_size: 8, lr: 3.0e-4, betas: [0.9, 0.99], seed: 7, "
                  "threads: 1, val_ratio: 0.2, symmetric_gripper: true, augment_shift_m: 0.02, "
-                 "augment_yaw_deg: 5}"),
+                 "augment_yaw_deg: 5, encoder_dropout: 0}"),
       "t.yaml");
   EXPECT_EQ(c.steps, 100);
   EXPECT_TRUE(c.symmetric_gripper);
   EXPECT_DOUBLE_EQ(c.augment_shift_m, 0.02);
   EXPECT_DOUBLE_EQ(c.augment_yaw_deg, 5);
+  EXPECT_DOUBLE_EQ(c.encoder_dropout, 0);
+  EXPECT_DOUBLE_EQ(TrainConfig{}.encoder_dropout, 0.4);  // spec §4
   EXPECT_EQ(c.batch_size, 8);
   EXPECT_DOUBLE_EQ(c.lr, 3e-4);
   EXPECT_DOUBLE_EQ(c.beta1, 0.9);
@@ -152,6 +154,7 @@ TEST(TrainConfigYaml, ReadsEveryKeyAndNamesBadOnes) {
   EXPECT_NE(error_of("train: {batch_size: 0}").find("batch_size"), std::string::npos);
   EXPECT_NE(error_of("train: {betas: [0.9]}").find("train.betas"), std::string::npos);
   EXPECT_NE(error_of("train: {augment_yaw_deg: -1}").find("augment_yaw_deg"), std::string::npos);
+  EXPECT_NE(error_of("train: {encoder_dropout: 1}").find("encoder_dropout"), std::string::npos);
 }
 
 }  // namespace
