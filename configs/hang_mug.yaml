@@ -65,6 +65,10 @@ policy:
     # xyz x 20 before the MLPs (deviation from spec §4, which uses metres): in metres the
     # encoder's output hardly varied between scenes and the trained policy ignored them.
     xyz_scale: 20
+    # Proprioception from the cloud (policy_config.h; 0 = off, as the bundled policies): the
+    # xyz of pose_points of the field's gripper_points gripper points join the feature.
+    gripper_points: 0
+    pose_points: 0
   unet:
     down_dims: [64, 128, 256]
     kernel_size: 5

@@ -231,6 +231,15 @@ void PointEncoder::encode(const float* field, const FrameBuffers& b, float* out)
   k::relu_inplace(b.hidden, static_cast<std::size_t>(fc1_.out));
   k::linear(1, static_cast<std::size_t>(fc2_.in), static_cast<std::size_t>(fc2_.out), b.hidden,
             fc2_.w, fc2_.b, out, b.gemm_scratch);
+
+  // Pose points (PointEncoderConfig::pose_points): the gripper's own xyz, exactly.
+  float* pose = out + c.out_dim;
+  for (int j = 0; j < c.pose_points; ++j) {
+    const auto i = static_cast<std::size_t>(c.pose_point_index(j));
+    for (std::size_t d = 0; d < 3; ++d) {
+      pose[3 * j + d] = field[d * static_cast<std::size_t>(n) + i] * c.xyz_scale;
+    }
+  }
 }
 
 double PointEncoder::flops() const {

@@ -134,7 +134,7 @@ std::span<const ArmAction> PolicyData::execute_decoded() const {
 void PolicyData::encode(std::span<const float* const> frames, Executor& ex) {
   const PolicyConfig& c = model_.config();
   const auto workers = static_cast<std::int64_t>(encoder_buffers_.size());
-  const auto out_dim = static_cast<std::size_t>(c.encoder.out_dim);
+  const auto out_dim = static_cast<std::size_t>(c.encoder.feature_dim());
   auto run = [&](std::int64_t begin, std::int64_t end) {
     for (std::int64_t w = begin; w < end; ++w) {
       for (std::int64_t f = w; f < c.n_obs_steps; f += workers) {

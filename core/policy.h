@@ -92,7 +92,7 @@ class PolicyData {
   const Arena& arena() const { return arena_; }
   // Valid only after a step that returned ok.
   bool has_action() const { return has_action_; }
-  // The global condition: n_obs_steps × out_dim encoder features.
+  // The global condition: n_obs_steps × encoder.feature_dim() encoder features.
   std::span<const float> global_cond() const { return global_cond_; }
   // The sampled chunk in normalised units, (horizon × action_dim) row-major.
   std::span<const float> normalized_chunk() const { return normalized_; }

@@ -75,6 +75,14 @@ void PolicyConfig::validate() const {
   if (!(e.xyz_scale > 0) || !std::isfinite(e.xyz_scale)) {
     bad("encoder.xyz_scale = " + float_text(e.xyz_scale) + " must be finite and > 0");
   }
+  if (e.gripper_points < 0 || e.gripper_points > e.num_points) {
+    bad("encoder.gripper_points = " + std::to_string(e.gripper_points) + " must be in [0, " +
+        "encoder.num_points = " + std::to_string(e.num_points) + "]");
+  }
+  if (e.pose_points < 0 || e.pose_points > e.gripper_points) {
+    bad("encoder.pose_points = " + std::to_string(e.pose_points) +
+        " must be in [0, encoder.gripper_points = " + std::to_string(e.gripper_points) + "]");
+  }
 
   const UnetConfig& u = unet;
   if (u.down_dims.empty()) bad("unet.down_dims must list at least one level");
@@ -138,6 +146,10 @@ std::map<std::string, std::string> PolicyConfig::architecture_metadata() const {
   m[p + "encoder.padding"] = padding_name(encoder.padding);
   // Only when not 1, so files written before the option load unchanged.
   if (encoder.xyz_scale != 1.0f) m[p + "encoder.xyz_scale"] = float_text(encoder.xyz_scale);
+  if (encoder.pose_points > 0) {  // likewise
+    m[p + "encoder.gripper_points"] = std::to_string(encoder.gripper_points);
+    m[p + "encoder.pose_points"] = std::to_string(encoder.pose_points);
+  }
   m[p + "unet.down_dims"] = join(unet.down_dims);
   m[p + "unet.kernel_size"] = std::to_string(unet.kernel_size);
   m[p + "unet.n_groups"] = std::to_string(unet.n_groups);

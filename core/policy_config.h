@@ -35,6 +35,21 @@ struct PointEncoderConfig {
   // on geometry and the max-pooled global feature barely varies with the scene; gendp's
   // trained presets use 20 (SA1 offsets ~ +-0.8), as pointnet2_ops' normalize_xyz does.
   float xyz_scale = 1.0f;
+  // Proprioception read off the cloud (a deviation from spec §4; 0 = off, the published
+  // encoder). The field appends gripper_points points at fixed places on the gripper links,
+  // in a fixed order (core/robot_surface_points.h), as the frame's last points; the encoder
+  // appends the xyz (times xyz_scale) of pose_points of them, evenly spread over that block
+  // (pose_point_index), to its output. Five or more on the hand fix its pose and the finger
+  // points the opening, exactly, where the max-pooled feature only approximates them.
+  int gripper_points = 0;
+  int pose_points = 0;
+  // Features per frame: out_dim, then 3 per pose point (x, y, z of point 0 first).
+  int feature_dim() const { return out_dim + 3 * pose_points; }
+  // Index in the frame of pose point j < pose_points: the middle of the j-th of pose_points
+  // equal slices of the gripper block.
+  int pose_point_index(int j) const {
+    return num_points - gripper_points + (2 * j + 1) * gripper_points / (2 * pose_points);
+  }
 };
 
 struct UnetConfig {
@@ -65,7 +80,7 @@ struct PolicyConfig {
   int threads = 1;         // runtime worker threads (the caller's Executor must match)
 
   int action_dim() const { return 10 * arms; }
-  int global_cond_dim() const { return n_obs_steps * encoder.out_dim; }
+  int global_cond_dim() const { return n_obs_steps * encoder.feature_dim(); }
   int cond_dim() const { return unet.step_embed_dim + global_cond_dim(); }
   int action_start() const { return n_obs_steps - 1; }
 

@@ -66,6 +66,20 @@ TEST(PolicyConfigYaml, ErrorsNameTheFileAndKey) {
   EXPECT_TRUE(has(m, "edited.yaml") && has(m, "unet.n_groups")) << m;
   m = error_for([](YAML::Node& p) { p["encoder"]["sa3_mlp"] = "big"; });
   EXPECT_TRUE(has(m, "policy.encoder.sa3_mlp")) << m;
+  m = error_for([](YAML::Node& p) { p["encoder"]["pose_points"] = 8; });  // no gripper_points
+  EXPECT_TRUE(has(m, "edited.yaml") && has(m, "encoder.pose_points")) << m;
+  m = error_for([](YAML::Node& p) { p["encoder"]["pose_points"] = "few"; });
+  EXPECT_TRUE(has(m, "policy.encoder.pose_points")) << m;
+}
+
+TEST(PolicyConfigYaml, ReadsThePosePoints) {
+  YAML::Node root = YAML::LoadFile((kConfigs / "policy_cpu.yaml").string());
+  root["policy"]["encoder"]["gripper_points"] = 100;
+  root["policy"]["encoder"]["pose_points"] = 8;
+  const PolicyConfig c = parse_policy_config(root["policy"], "edited.yaml");
+  EXPECT_EQ(c.encoder.gripper_points, 100);
+  EXPECT_EQ(c.encoder.pose_points, 8);
+  EXPECT_EQ(load_policy_config((kConfigs / "policy_cpu.yaml").string()).encoder.pose_points, 0);
 }
 
 }  // namespace

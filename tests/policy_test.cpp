@@ -74,6 +74,8 @@ TEST(PolicyConfig, ErrorsNameTheField) {
       {[](PolicyConfig& c) { c.diffusion.num_inference_steps = 101; },
        "diffusion.num_inference_steps"},
       {[](PolicyConfig& c) { c.threads = 0; }, "threads"},
+      {[](PolicyConfig& c) { c.encoder.gripper_points = 5000; }, "encoder.gripper_points"},
+      {[](PolicyConfig& c) { c.encoder.pose_points = 1; }, "encoder.pose_points"},
   };
   for (const Case& k : cases) {
     PolicyConfig c = PolicyConfig::paper();
@@ -371,6 +373,45 @@ TEST_F(PolicyRuntime, HundredStepsAllocateNothing) {
   }
   EXPECT_EQ(counter.allocations(), 0u);
   EXPECT_EQ(ok, 100);
+}
+
+// Pose points (PointEncoderConfig::pose_points): the frame's feature ends with the xyz of the
+// slice middles of the gripper block, times xyz_scale, and the metadata names both keys.
+TEST_F(PolicyRuntime, PosePointsAppendTheGripperXyz) {
+  PolicyConfig c = small_config();
+  c.encoder.gripper_points = 100;
+  c.encoder.pose_points = 4;
+  c.encoder.xyz_scale = 20;
+  EXPECT_EQ(c.encoder.feature_dim(), c.encoder.out_dim + 12);
+  EXPECT_EQ(c.global_cond_dim(), c.n_obs_steps * (c.encoder.out_dim + 12));
+  const int n = c.encoder.num_points;
+  for (int j = 0; j < 4; ++j) EXPECT_EQ(c.encoder.pose_point_index(j), n - 100 + 12 + 25 * j);
+  EXPECT_EQ(c.architecture_metadata().at("gendp.policy.encoder.pose_points"), "4");
+  EXPECT_EQ(c.architecture_metadata().at("gendp.policy.encoder.gripper_points"), "100");
+  EXPECT_FALSE(small_config().architecture_metadata().count("gendp.policy.encoder.pose_points"));
+  load(c);
+  PolicyData data(*model_);
+  ASSERT_TRUE(policy_step(*model_, data, frames_, 3, serial_).ok());
+  const auto dim = static_cast<std::size_t>(c.encoder.feature_dim());
+  for (int f = 0; f < c.n_obs_steps; ++f) {
+    for (int j = 0; j < 4; ++j) {
+      for (int d = 0; d < 3; ++d) {
+        const float want =
+            frames_data_[static_cast<std::size_t>(f)]
+                        [static_cast<std::size_t>(d * n + c.encoder.pose_point_index(j))] *
+            20.0f;
+        EXPECT_EQ(data.global_cond()[f * dim + static_cast<std::size_t>(c.encoder.out_dim) +
+                                     static_cast<std::size_t>(3 * j + d)],
+                  want);
+      }
+    }
+  }
+  // A file written without pose points does not load under a config with them.
+  const std::string p =
+      test::write_random_policy(small_config(), temp_path("nopose.safetensors"), 4);
+  const std::string msg = init_error_of([&] { PolicyWeights::load(p, c); });
+  EXPECT_NE(msg.find("gendp.policy.encoder"), std::string::npos) << msg;
+  std::filesystem::remove(p);
 }
 
 TEST_F(PolicyRuntime, NonFiniteObservationGivesAnErrorAndNoAction) {

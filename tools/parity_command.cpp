@@ -3,7 +3,7 @@
 // weights (the weight file's names are the authors' state_dict names, core/policy_weights.h).
 //
 //   gendp parity encoder --config C.yaml --weights W.safetensors --fields F.npy --out O.npy
-//       F (n_obs_steps, in_channels, num_points)  ->  O (n_obs_steps, out_dim)
+//       F (n_obs_steps, in_channels, num_points)  ->  O (n_obs_steps, encoder feature_dim)
 //   gendp parity unet ... --sample X.npy --timestep t --cond G.npy --out E.npy
 //       X (horizon, action_dim), G (global_cond_dim)  ->  E (horizon, action_dim)
 //   gendp parity sample ... --fields F.npy [--noise Z.npy | --seed S] --out A.npy
@@ -79,7 +79,7 @@ void run_encoder(const ParityArgs& a) {
     }
   }
   r.data->encode(frames, *r.pool);
-  const std::vector<std::int64_t> shape{r.config.n_obs_steps, r.config.encoder.out_dim};
+  const std::vector<std::int64_t> shape{r.config.n_obs_steps, r.config.encoder.feature_dim()};
   write_npy_f32(a.out, shape, r.data->global_cond());
 }
 
@@ -148,7 +148,7 @@ void register_parity_command(CLI::App& app) {
   static ParityArgs args;
 
   auto* enc =
-      parity->add_subcommand("encoder", "fields (n_obs, C, N) -> features (n_obs, out_dim)");
+      parity->add_subcommand("encoder", "fields (n_obs, C, N) -> features (n_obs, feature_dim)");
   common_options(enc, args);
   enc->add_option("--fields", args.fields, "fields .npy (n_obs_steps, C, N)")->required();
   enc->callback([] { run_encoder(args); });

@@ -107,7 +107,13 @@ torch::Tensor PointNet2EncoderImpl::forward(torch::Tensor fields) {
   auto all = torch::cat({l2_xyz * config_.xyz_scale, l2_points}, 1).unsqueeze(3);
   auto l3 = sa3->forward(all).squeeze(2);  // (B, C3)
   auto x = drop1->forward(torch::relu(fc1->forward(l3)));
-  return fc2->forward(x);
+  auto out = fc2->forward(x);
+  if (config_.pose_points == 0) return out;
+  // Pose points (PointEncoderConfig::pose_points): (B, 3 * K), point 0's x, y, z first.
+  std::vector<std::int64_t> idx;
+  for (int j = 0; j < config_.pose_points; ++j) idx.push_back(config_.pose_point_index(j));
+  auto pose = xyz.index_select(2, torch::tensor(idx, torch::kLong)).transpose(1, 2);
+  return torch::cat({out, pose.reshape({xyz.size(0), -1}) * config_.xyz_scale}, 1);
 }
 
 }  // namespace gendp::train

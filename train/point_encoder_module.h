@@ -39,7 +39,8 @@ GroupIndices group_indices(const torch::Tensor& xyz, const SetAbstractionConfig&
 class PointNet2EncoderImpl : public torch::nn::Module {
  public:
   explicit PointNet2EncoderImpl(const PointEncoderConfig& config);
-  // fields (B, in_channels, num_points), xyz rows first -> (B, out_dim).
+  // fields (B, in_channels, num_points), xyz rows first -> (B, feature_dim()): out_dim, then
+  // the pose points' xyz.
   torch::Tensor forward(torch::Tensor fields);
 
   const PointEncoderConfig& config() const { return config_; }

@@ -5,10 +5,13 @@ namespace gendp::train {
 TrainConfig parse_train_config(const YAML::Node& root, const std::string& source) {
   TrainConfig c;
   const YamlSection s(root["train"], source, "train");
+  // Bin-packed by hand: clang-format puts a 20-key list one key per line.
+  // clang-format off
   s.allow_only({"steps", "batch_size", "lr", "betas", "weight_decay", "warmup_steps", "ema_power",
                 "ema_max_decay", "grad_clip_norm", "seed", "checkpoint_every", "val_every",
                 "val_batches", "val_ratio", "log_every", "threads", "symmetric_gripper",
                 "augment_shift_m", "augment_yaw_deg", "encoder_dropout"});
+  // clang-format on
   s.get("steps", c.steps);
   s.get("batch_size", c.batch_size);
   s.get("lr", c.lr);

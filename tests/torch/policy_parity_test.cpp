@@ -180,6 +180,16 @@ TEST(PolicyParity, CpuPresetUnscaledXyz) {
   check_encoder_and_unet(s, "cpu/xyz_scale 1");
 }
 
+TEST(PolicyParity, CpuPresetWithPosePoints) {
+  torch::set_num_threads(1);
+  PolicyConfig c = PolicyConfig::cpu();
+  c.encoder.gripper_points = 100;
+  c.encoder.pose_points = 8;
+  ParityRig s = make_setup(c, "cpu_pose");
+  check_encoder_and_unet(s, "cpu/pose points");
+  check_sample(s, SamplerKind::kDdim, 16, "cpu/pose points");
+}
+
 // Why the cpu preset scales xyz: at initialisation, an encoder reading metres barely tells a
 // scene from the same scene moved by 5 cm (relative change of the global feature), while
 // the scaled one does. Same weights (the scale has no parameters), same fields.

@@ -52,6 +52,12 @@ TaskConfig resolve(YAML::Node root, const std::string& source) {
         source + ": policy.encoder.in_channels = " + std::to_string(t.policy.encoder.in_channels) +
         " but the field has 3 + " + std::to_string(f.num_semantic) + " channels");
   }
+  if (t.policy.encoder.pose_points > 0 && t.policy.encoder.gripper_points != f.num_gripper_points) {
+    throw InitError(source + ": policy.encoder.gripper_points = " +
+                    std::to_string(t.policy.encoder.gripper_points) +
+                    " but field.num_gripper_points = " + std::to_string(f.num_gripper_points) +
+                    " (the pose points are read from the field's gripper points)");
+  }
   if (t.policy.arms != t.field.robot.arms) {
     throw InitError(source + ": policy.arms = " + std::to_string(t.policy.arms) +
                     " but robot.arms = " + std::to_string(t.field.robot.arms));

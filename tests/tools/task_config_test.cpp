@@ -1,0 +1,40 @@
+// Task configs (tools/support/task_config.h): the policy's pose points must read the field's
+// gripper block, and a mismatch is an InitError naming both keys and the file.
+#include "support/task_config.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "core/init_error.h"
+#include "tests/support/robot_test_assets.h"
+
+namespace gendp::tools {
+namespace {
+
+TaskConfig hang_mug(std::vector<std::string> set) {
+  set.push_back("robot.urdf=" + test::panda_urdf_path());
+  set.push_back("refs=" + test::repo_root() + "/configs/refs/hang_mug_twin_parts.npy");
+  return load_task_config(test::repo_root() + "/configs/hang_mug.yaml", set);
+}
+
+TEST(TaskConfig, PosePointsReadTheFieldsGripperPoints) {
+  EXPECT_EQ(hang_mug({}).policy.encoder.pose_points, 0);  // the bundled recipe: off
+  const TaskConfig t =
+      hang_mug({"policy.encoder.gripper_points=400", "policy.encoder.pose_points=8"});
+  EXPECT_EQ(t.policy.encoder.feature_dim(), t.policy.encoder.out_dim + 24);
+  EXPECT_EQ(t.policy.encoder.pose_point_index(0), 4000 - 400 + 25);
+  try {
+    hang_mug({"policy.encoder.gripper_points=100", "policy.encoder.pose_points=8"});
+    FAIL() << "pose points outside the gripper block were accepted";
+  } catch (const InitError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("hang_mug.yaml"), std::string::npos) << m;
+    EXPECT_NE(m.find("policy.encoder.gripper_points = 100"), std::string::npos) << m;
+    EXPECT_NE(m.find("field.num_gripper_points = 400"), std::string::npos) << m;
+  }
+}
+
+}  // namespace
+}  // namespace gendp::tools
