@@ -88,6 +88,9 @@ PointNet2EncoderImpl::PointNet2EncoderImpl(const PointEncoderConfig& c) : config
   fc1 = register_module("fc1", torch::nn::Linear(c.sa3_mlp.back(), c.head_hidden));
   drop1 = register_module("drop1", torch::nn::Dropout(0.4));
   fc2 = register_module("fc2", torch::nn::Linear(c.head_hidden, c.out_dim));
+  std::vector<std::int64_t> idx;
+  for (int j = 0; j < c.pose_points; ++j) idx.push_back(c.pose_point_index(j));
+  pose_index_ = torch::tensor(idx, torch::kLong);
 }
 
 torch::Tensor PointNet2EncoderImpl::forward(torch::Tensor fields) {
@@ -110,9 +113,7 @@ torch::Tensor PointNet2EncoderImpl::forward(torch::Tensor fields) {
   auto out = fc2->forward(x);
   if (config_.pose_points == 0) return out;
   // Pose points (PointEncoderConfig::pose_points): (B, 3 * K), point 0's x, y, z first.
-  std::vector<std::int64_t> idx;
-  for (int j = 0; j < config_.pose_points; ++j) idx.push_back(config_.pose_point_index(j));
-  auto pose = xyz.index_select(2, torch::tensor(idx, torch::kLong)).transpose(1, 2);
+  auto pose = xyz.index_select(2, pose_index_).transpose(1, 2);
   return torch::cat({out, pose.reshape({xyz.size(0), -1}) * config_.xyz_scale}, 1);
 }
 

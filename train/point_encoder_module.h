@@ -53,6 +53,7 @@ class PointNet2EncoderImpl : public torch::nn::Module {
 
  private:
   PointEncoderConfig config_;
+  torch::Tensor pose_index_;  // pose_point_index(j) for j < pose_points, built once
 };
 TORCH_MODULE(PointNet2Encoder);
 
