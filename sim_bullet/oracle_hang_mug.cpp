@@ -23,6 +23,8 @@ constexpr int kSettleSteps = 30;
 constexpr int kTiltSteps = 10;
 constexpr double kTiltFraction = 0.9;
 constexpr double kCollisionMargin = 0.001;  // Bullet margin of every convex piece (scene.cpp)
+// Rim grasp point per mode: opposite the handle (+x in the mug frame), or 35 degrees to a side.
+constexpr double kGraspAngleOffset[HangMugOracle::kNumGraspModes] = {0.0, 0.61, -0.61};
 
 Eigen::Vector3d vec(const Vec3& v) {
   return {v[0], v[1], v[2]};
@@ -66,9 +68,7 @@ HangMugOracle::HangMugOracle(HangMugTask& task, int grasp_mode)
   const Eigen::Isometry3d mug0 = task_.mug_pose();
   const Eigen::Isometry3d tree_pose = task_.tree_pose();
 
-  // Rim grasp point: opposite the handle (+x in the mug frame), or 35 degrees to a side.
-  const double offsets[kNumGraspModes] = {0.0, 0.61, -0.61};
-  const double phi = kPi + offsets[mode_];
+  const double phi = kPi + kGraspAngleOffset[mode_];
   const Eigen::Vector3d d_m(std::cos(phi), std::sin(phi), 0.0);
   const double r_out = rim_outer_radius(task_.mug(), d_m);
   const Eigen::Vector3d g_m =
@@ -113,6 +113,25 @@ HangMugOracle::HangMugOracle(HangMugTask& task, int grasp_mode)
   mug_in_tcp_ = grasp_tcp_.inverse() * mug0;  // replaced by the measured one after the grasp
   motion_.reset(task_.controller().tcp_pose(), task_.robot().gripper_width());
   enter(Phase::kPreGrasp);
+}
+
+int HangMugOracle::grasp_mode_in_hand(HangMugTask& task) {
+  const Eigen::Vector3d p = task.mug_pose().inverse() * task.controller().tcp_pose().translation();
+  const double offset = wrap_angle(std::atan2(p.y(), p.x()) - kPi);
+  int best = 0;
+  for (int m = 1; m < kNumGraspModes; ++m) {
+    if (std::fabs(wrap_angle(offset - kGraspAngleOffset[m])) <
+        std::fabs(wrap_angle(offset - kGraspAngleOffset[best])))
+      best = m;
+  }
+  return best;
+}
+
+void HangMugOracle::take_over_holding() {
+  const Eigen::Isometry3d tcp = task_.controller().tcp_pose();
+  mug_in_tcp_ = tcp.inverse() * task_.mug_pose();
+  motion_.reset(tcp, 0.0);
+  enter(Phase::kAbovePreHang);
 }
 
 void HangMugOracle::start_tilt() {

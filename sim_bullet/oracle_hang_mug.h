@@ -20,6 +20,15 @@ class HangMugOracle {
   static constexpr int kNumGraspModes = 3;
   HangMugOracle(HangMugTask& task, int grasp_mode);
 
+  // Carry on from the current state with the mug already in the hand (a policy's grasp, for
+  // the eval's oracle takeover): the mug is measured in the hand as after the oracle's own
+  // grasp, the command starts at the measured TCP with the fingers closing, and the next
+  // action heads for the pre-hang pose. Call before the first next_action.
+  void take_over_holding();
+  // The grasp mode whose rim point (the angle around the rim) is nearest to where the TCP
+  // holds the mug now: the hang point a takeover pairs with the policy's grasp, as the
+  // demonstrations pair them.
+  static int grasp_mode_in_hand(HangMugTask& task);
   // The next policy action (call once per policy step, before task.step).
   Action10 next_action();
   bool finished() const { return phase_ == Phase::kDone; }

@@ -36,6 +36,7 @@
 #include "platform/episode_file.h"
 #include "sim_bullet/action_noise.h"
 #include "sim_bullet/camera_rig.h"
+#include "sim_bullet/episode_trace.h"
 #include "sim_bullet/rasterizer.h"
 #include "sim_bullet/task.h"
 #include "sim_bullet/twin_cameras.h"
@@ -59,6 +60,9 @@ struct RolloutResult {
   // TCP offset (m; all 0 without noise).
   std::vector<const char*> phases;
   std::vector<double> noise_offset_m;
+  // Per step, after it: the rows a policy rollout traces (sim/episode_trace.h), so that the
+  // oracle's and a policy's runs on the same seed compare (where the object sits in the hand).
+  std::vector<TraceRow> trace;
   Episode episode;  // frames == steps (empty views when record_images is false)
 };
 

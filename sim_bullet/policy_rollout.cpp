@@ -7,6 +7,8 @@
 #include "core/init_error.h"
 #include "core/robot_model.h"
 #include "sim_bullet/arm_controller.h"
+#include "sim_bullet/demo_frame_recorder.h"
+#include "sim_bullet/oracle_hang_mug.h"
 #include "sim_bullet/task_hang_mug.h"  // to_isometry
 
 namespace gendp::sim {
@@ -59,6 +61,10 @@ PolicyRollout::PolicyRollout(const std::string& task_name, const TaskConfig& tas
     recorded_cameras_.push_back(gendp::CameraModel::make(
         view, it->intrinsic_matrix(), it->extrinsic_matrix(), it->width, it->height));
     view_index_.push_back(static_cast<int>(it - rig.begin()));
+  }
+  if (options_.oracle_takeover >= 0 && task_name != "hang_mug") {
+    throw InitError("eval: the oracle takeover is implemented for hang_mug only, not '" +
+                    task_name + "'");
   }
   if (options_.video_view >= static_cast<int>(cameras_.cameras().size())) {
     throw InitError("eval: video view " + std::to_string(options_.video_view) + " out of range");
@@ -140,9 +146,33 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
   std::vector<bool> frame_ok(static_cast<std::size_t>(n_obs), false);
   std::vector<const float*> frames(static_cast<std::size_t>(n_obs));
   int stable = 0;
+  std::unique_ptr<HangMugOracle> oracle;
+  DemoFrameRecorder demo_frames;
+  const double object_z0 = task.scene().pose(task.objects().front().second).position[2];
+  int lift_step = -1;
+  // The oracle takes the arm (oracle_takeover) at step t: recording starts with this frame.
+  auto take_over = [&](int t) {
+    auto& hang = static_cast<HangMugTask&>(task);
+    oracle = std::make_unique<HangMugOracle>(hang, HangMugOracle::grasp_mode_in_hand(hang));
+    oracle->take_over_holding();
+    ep.takeover_step = t;
+    if (options_.record_takeover) {
+      cameras_.begin_recording(ep.demo);
+      demo_frames.begin(task, ep.demo);
+    }
+  };
+  const bool takeover_on = options_.oracle_takeover >= 0;
   for (int t = 0; !task.done(); ++t) {
+    const bool held = task.robot().grasp_engaged();
+    if (takeover_on && !oracle) {
+      if (lift_step < 0 && held &&
+          task.scene().pose(task.objects().front().second).position[2] > object_z0 + kTakeoverRiseM)
+        lift_step = t;
+      if (lift_step >= 0 && t == lift_step + options_.oracle_takeover && held) take_over(t);
+    }
     const int r = t % n_act;
-    const bool need_obs = r == 0 || n_act - r <= n_obs - 1;
+    // Once the oracle has the arm (oracle_takeover) no field is built; the cameras still render.
+    const bool need_obs = !oracle && (r == 0 || n_act - r <= n_obs - 1);
     // Every step renders (the depth-noise streams advance per frame, as in the recorded
     // demonstrations), whether or not a field or a video frame reads it.
     cameras_.render(task);
@@ -167,7 +197,7 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
       ep.video_height = v.height;
       ep.video_width = v.width;
     }
-    if (r == 0) {
+    if (!oracle && r == 0) {
       plan_ok = true;
       for (int j = n_obs - 1; j >= 0; --j) {
         const int slot = std::max(t - j, 0) % n_obs;
@@ -199,28 +229,35 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
         }
       }
     }
-    if (plan_ok) {
-      hold = plan[static_cast<std::size_t>(r)];
-    } else {
-      ++ep.failed_steps;
+    if (!oracle) {
+      if (plan_ok) {
+        hold = plan[static_cast<std::size_t>(r)];
+      } else {
+        ++ep.failed_steps;
+      }
+      // Before the delay is up, the takeover comes at the step the policy would let go.
+      if (takeover_on && lift_step >= 0 && held && hold[9] > kTakeoverOpenM) take_over(t);
+    }
+    const bool recording = oracle && options_.record_takeover;
+    if (oracle) hold = oracle->next_action();
+    if (recording) {  // this step's frame, rendered above, and the state before the step
+      cameras_.append_latest(ep.demo);
+      demo_frames.observe(task, ep.demo);
     }
     task.step(hold);
+    if (recording) demo_frames.act(task, ep.demo, hold);
     const bool ok = task.success();
     if (ok && ep.first_success_step < 0) ep.first_success_step = task.steps_taken();
-    {
-      const Eigen::Vector3d tcp = task.controller().tcp_pose().translation();
-      const BodyPose obj = task.scene().pose(task.objects().front().second);
-      ep.trace.push_back({static_cast<float>(tcp.x()), static_cast<float>(tcp.y()),
-                          static_cast<float>(tcp.z()),
-                          static_cast<float>(task.robot().gripper_width()),
-                          static_cast<float>(obj.position[0]), static_cast<float>(obj.position[1]),
-                          static_cast<float>(obj.position[2]), ok ? 1.0f : 0.0f});
-    }
+    ep.trace.push_back(trace_row(task));
     stable = ok ? stable + 1 : 0;
     if (options_.stable_success_steps > 0 && stable >= options_.stable_success_steps) break;
+    if (recording && oracle->finished()) break;  // a demonstration ends where the oracle's do
   }
   ep.steps = task.steps_taken();
   ep.success = task.success();
+  if (oracle && options_.record_takeover && cameras_.recorded_frames() != ep.demo.frames) {
+    throw InitError("sim::PolicyRollout: recorded frames differ from the takeover's steps");
+  }
   return ep;
 }
 

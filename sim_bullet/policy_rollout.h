@@ -26,6 +26,8 @@
 #include "core/feature_backbone.h"
 #include "core/observation_pipeline.h"
 #include "core/policy.h"
+#include "platform/episode_file.h"
+#include "sim_bullet/episode_trace.h"
 #include "sim_bullet/task.h"
 #include "sim_bullet/twin_cameras.h"
 
@@ -39,7 +41,24 @@ struct PolicyRolloutOptions {
   int video_view = -1;
   // Keep the first frame's field and colour images (semantic-field pictures).
   bool keep_first_field = false;
+  // Hang Mug only: the task's oracle takes the arm for the rest of the episode this many
+  // policy steps after the policy's grasp has lifted the mug kTakeoverRiseM, or earlier at
+  // the first step the policy commands the gripper open (> kTakeoverOpenM) while holding it,
+  // i.e. just before it would let go (HangMugOracle::take_over_holding); -1 = never. At 0,
+  // success says whether the policy's grasps can be hung at all; at larger delays, from how
+  // far into the carry the policy's states can still be recovered.
+  int oracle_takeover = -1;
+  // With a takeover, record the frames from it on as a demonstration (PolicyEpisode::demo,
+  // the authors' layout, the oracle's commands as the actions), ending where the oracle is
+  // done as its own demonstrations do: DAgger-style recovery data from the states the policy
+  // itself reaches.
+  bool record_takeover = false;
 };
+
+// Rise of the held object that starts the takeover delay (oracle_takeover).
+inline constexpr double kTakeoverRiseM = 0.05;
+// A commanded gripper width above this while holding is the policy letting go.
+inline constexpr double kTakeoverOpenM = 0.02;
 
 // Wall times of one episode's stages, ms, one entry per computed frame (fields) or chunk.
 struct StageTimes {
@@ -53,14 +72,16 @@ struct PolicyEpisode {
   double object_yaw = 0.0;
   bool success = false;
   int first_success_step = -1;  // first step after which success() held; -1: never
+  int takeover_step = -1;       // oracle_takeover: the first step the oracle commanded; -1: none
+  Episode demo;  // record_takeover: the frames from takeover_step on (frames 0 without one)
   int steps = 0;
   int chunks = 0;
   int failed_steps = 0;  // perception or policy errors (the arm held)
   std::string first_error;
   StageTimes times;
-  // Per step, after it: TCP xyz, gripper width, the manipulated object's xyz (the task's first
-  // object), success() (failure analysis: where the object went; a few KB per episode).
-  std::vector<std::array<float, 8>> trace;
+  // Per step, after it (sim/episode_trace.h; failure analysis: where the object went; a few KB
+  // per episode).
+  std::vector<TraceRow> trace;
   std::vector<std::vector<std::uint8_t>> video;  // per step: height x width x 3 RGB
   int video_height = 0, video_width = 0;
   std::vector<float> first_field;                       // (3 + S) x N of frame 0
@@ -81,6 +102,8 @@ class PolicyRollout {
   PolicyEpisode run(std::uint64_t seed);
   // Videos on (the options' video_view) or off for the next runs.
   void record_video(bool on) { video_on_ = on; }
+  // The takeover delay of the next runs (PolicyRolloutOptions::oracle_takeover).
+  void set_oracle_takeover(int delay_steps) { options_.oracle_takeover = delay_steps; }
   Task& task() { return *task_; }
   const ObservationPipeline& pipeline() const { return *pipeline_; }
   // The views of the last computed frame (pictures).

@@ -36,6 +36,8 @@ class TwinCameras {
   // render() and append the frame to the episode's views (begin_recording() first).
   void record(const Task& task, Episode& episode);
   void begin_recording(Episode& episode) { recorder_.begin(episode); }
+  // Append the last render() to the episode's views (begin_recording() first).
+  void append_latest(Episode& episode) { recorder_.append_latest(episode); }
 
   const std::vector<CameraModel>& cameras() const { return recorder_.cameras(); }
   const RenderedView& latest(std::size_t view) const { return recorder_.latest(view); }

@@ -56,6 +56,13 @@ void ViewRecorder::record(const Scene& scene, const Lighting& lighting, Episode&
   if (e.views.size() != cameras_.size())
     throw InitError("view recorder: record() on an episode that begin() did not set up");
   render(scene, lighting);
+  append_latest(e);
+}
+
+void ViewRecorder::append_latest(Episode& e) {
+  if (e.views.size() != cameras_.size())
+    throw InitError("view recorder: a frame appended to an episode that begin() did not set up");
+  if (rendered_ == 0) throw InitError("view recorder: a frame appended before any render");
   for (std::size_t v = 0; v < cameras_.size(); ++v) {
     EpisodeView& ev = e.views[v];
     const RenderedView& r = latest_[v];

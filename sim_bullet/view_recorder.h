@@ -30,6 +30,8 @@ class ViewRecorder {
   void begin(Episode& episode);
   // Renders every camera and appends the frame to the episode's views (those begin() added).
   void record(const Scene& scene, const Lighting& lighting, Episode& episode);
+  // Appends the latest rendered frame (render() or record()) to the episode's views.
+  void append_latest(Episode& episode);
   // Renders without recording (e.g. observation only), updating latest().
   void render(const Scene& scene, const Lighting& lighting);
   std::int64_t frames() const { return frames_; }

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "core/init_error.h"
@@ -71,7 +73,36 @@ TEST(OracleRollout, SuccessfulEpisodeRoundTripsThroughTheEpisodeFile) {
   write_episode(path, r.episode);
   const Episode back = read_episode(path);
   EXPECT_TRUE(same_episode(r.episode, back));
+
+  // The trace: one row per step, taken after it, so its TCP is the next frame's measured one;
+  // the last row holds the criterion that success reports, and the pencil was carried.
+  ASSERT_EQ(static_cast<int>(r.trace.size()), r.steps);
+  for (int t = 0; t + 1 < r.steps; ++t) {
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_NEAR(r.trace[t][c], r.episode.ee_pos[(t + 1) * 7 + c], 1e-6) << t << " " << c;
+    }
+    ASSERT_NEAR(r.trace[t][3], r.episode.joint_pos[(t + 1) * 8 + 7], 1e-6) << t;
+  }
+  EXPECT_EQ(r.trace.back()[7], 1.0f);
+  float z_max = -1.0f;
+  for (const TraceRow& row : r.trace) z_max = std::max(z_max, row[6]);
+  EXPECT_GT(z_max, r.trace.front()[6] + 0.03f);
+  const std::string csv = (dir / "trace.csv").string();
+  write_trace_csv(csv, r.trace);
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "step,tcp_x,tcp_y,tcp_z,gripper_width,object_x,object_y,object_z,success");
+  int rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_EQ(rows, r.steps);
   std::filesystem::remove_all(dir);
+  try {
+    write_trace_csv((dir / "missing" / "trace.csv").string(), r.trace);
+    ADD_FAILURE() << "no error for an unwritable trace";
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing/trace.csv"), std::string::npos) << e.what();
+  }
 }
 
 TEST(OracleRollout, UnknownTaskIsAClearError) {

@@ -103,6 +103,34 @@ TEST(Oracle, HangMugReleaseStaysReleasedOnTestMugs) {
   EXPECT_GT(engaged, 0);
 }
 
+// The takeover the eval's diagnosis and the recovery demonstrations use: an oracle built
+// after the mug is already held and lifted (here by another oracle) reads the grasp mode off
+// the hand, carries on from the measured state and hangs the mug.
+TEST(Oracle, HangMugTakeOverHoldingHangsTheHeldMug) {
+  TaskConfig cfg;
+  HangMugTask task(cfg);
+  for (const std::uint64_t seed : {100ull, 101ull, 102ull}) {
+    task.reset(seed);
+    const double z0 = task.mug_pose().translation().z();
+    HangMugOracle first(task, static_cast<int>(seed % HangMugOracle::kNumGraspModes));
+    while (!task.done() &&
+           !(task.robot().grasp_engaged() && task.mug_pose().translation().z() > z0 + 0.05)) {
+      task.step(first.next_action());
+    }
+    ASSERT_FALSE(task.done()) << "seed " << seed << ": the first oracle never lifted the mug";
+    const int mode = HangMugOracle::grasp_mode_in_hand(task);
+    EXPECT_EQ(mode, static_cast<int>(seed % HangMugOracle::kNumGraspModes)) << "seed " << seed;
+    HangMugOracle second(task, mode);
+    second.take_over_holding();
+    EXPECT_STREQ(second.phase_name(), "above_pre_hang");
+    const int taken = task.steps_taken();
+    while (!task.done() && !second.finished()) task.step(second.next_action());
+    EXPECT_TRUE(second.finished()) << "seed " << seed;
+    EXPECT_GT(task.steps_taken(), taken + 20);
+    EXPECT_TRUE(task.success()) << "seed " << seed;
+  }
+}
+
 // Without a grasp (gripper kept open) the oracle's motions must not accidentally "succeed":
 // the success test is not trivially true.
 TEST(Oracle, HangMugFailsWhenTheGripperNeverCloses) {

@@ -79,6 +79,39 @@ TEST(ViewRecorder, RecordsTheRigIntoAnEpisodeThatRoundTrips) {
   std::filesystem::remove_all(dir);
 }
 
+// render() + append_latest() is record(): the takeover demonstrations start recording after
+// frames that were only rendered, and must carry the same noise stream as a recorded run.
+TEST(ViewRecorder, AppendingTheLatestRenderIsRecording) {
+  ObjectCatalog cat;
+  const ObjectInstance mug = cat.make("mug_train_04");
+  RasterizerConfig cfg;
+  cfg.depth_noise.enabled = true;
+  cfg.depth_noise.seed = 11;
+  TriangleMesh table = make_box({0.6, 0.6, 0.02}, kPartTable, Material{});
+  Scene s;
+  s.objects.push_back({&table, RigidTransform::translation({0, 0, -0.02}), 1});
+  s.objects.push_back({&mug.mesh, RigidTransform::from_yaw(0.3, {0.02, 0.1, 0}), 2});
+  ViewRecorder a(make_camera_rig(), cfg), b(make_camera_rig(), cfg);
+  Episode ea, eb;
+  a.begin(ea);
+  b.begin(eb);
+  EXPECT_THROW(b.append_latest(eb), InitError);  // nothing rendered yet
+  a.render(s, Lighting{});  // a frame seen, not recorded
+  b.render(s, Lighting{});
+  a.record(s, Lighting{}, ea);
+  b.render(s, Lighting{});
+  b.append_latest(eb);
+  EXPECT_EQ(a.frames(), 1);
+  EXPECT_EQ(b.frames(), 1);
+  for (std::size_t v = 0; v < 4; ++v) {
+    EXPECT_EQ(ea.views[v].depth, eb.views[v].depth);
+    EXPECT_EQ(ea.views[v].color, eb.views[v].color);
+    EXPECT_EQ(ea.views[v].extrinsic, eb.views[v].extrinsic);
+  }
+  Episode other;
+  EXPECT_THROW(b.append_latest(other), InitError);  // not begun
+}
+
 TEST(ViewRecorder, RejectsMixedCameraSizes) {
   auto cams = make_camera_rig();
   cams[1].height = 120;

@@ -1,5 +1,7 @@
 // gendp collect --task hang_mug --split train --episodes 200 --seed-start S --out DIR
-//               [--shard k/n] [--no-images] [--action-noise SIGMA_M [--noise-correlation RHO]]
+//               [--shard k/n] [--no-images] [--traces K]
+//               [--action-noise SIGMA_M [--noise-correlation RHO]]
+//               [--takeover-policy FILE [--takeover-delay-max D] [--threads T]]
 // Runs the task's privileged-state oracle for seeds S .. S + episodes - 1 (this shard's share:
 // the seeds whose index i has i % n == k) and writes every SUCCESSFUL run as
 // DIR/episode_<seed>.hdf5 (authors' layout, platform/episode_file.h: written to a temporary
@@ -7,7 +9,17 @@
 // Failed runs are counted and reported, never written. A progress bar shows the count.
 // --action-noise injects DART noise (sim_bullet/action_noise.h): the arm executes the oracle's
 // command plus a drifting TCP offset of that standard deviation per axis, the episode records
-// the clean command.
+// the clean command. --traces K writes the per-step trace of this shard's first K runs, failed
+// or not, as DIR/traces/episode_<seed>.csv (the columns of gendp eval's traces, so an oracle run
+// and a policy run on the same seed compare).
+//
+// --takeover-policy FILE records DAgger-style recovery demonstrations instead (Hang Mug): the
+// policy drives the arm from the start, and d steps after its grasp has lifted the mug the
+// oracle takes over (sim::PolicyRollout's oracle_takeover; d drawn per seed from 0 .. D by a
+// hash of the seed). What is written is the episode from the takeover on, the oracle's
+// commands as the actions, when the oracle then succeeds: demonstrations that start from the
+// states the policy reaches rather than the oracle's own. Runs without a takeover (the policy
+// never lifted the mug, or let it go before d) are counted and not written.
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
@@ -21,26 +33,108 @@
 
 #include "core/init_error.h"
 #include "platform/episode_file.h"
+#include "platform/thread_pool.h"
 #include "sim_bullet/oracle_rollout.h"
+#include "sim_bullet/policy_rollout.h"
 #include "support/command_args.h"
+#include "support/policy_bundle.h"
 #include "support/progress_bar.h"
 
 namespace gendp::tools {
 namespace {
 
+namespace fs = std::filesystem;
+
 struct CollectArgs {
   std::string task = "hang_mug", split = "train", fixture = "train", out, shard = "0/1";
-  std::int64_t episodes = 200, seed_start = 0;
+  std::int64_t episodes = 200, seed_start = 0, traces = 0;
   bool no_images = false;
+  std::string takeover_policy;
+  int takeover_delay_max = 120, threads = 0;
   sim::ActionNoiseConfig noise;
 };
+
+// The takeover delay of a seed, uniform-ish over 0 .. max (splitmix64's finaliser).
+int takeover_delay(std::uint64_t seed, int max) {
+  std::uint64_t z = seed + 0x9e3779b97f4a7c15ull;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  z ^= z >> 31;
+  return static_cast<int>(z % static_cast<std::uint64_t>(max + 1));
+}
+
+void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) {
+  if (a.no_images) throw InitError("--takeover-policy records images: drop --no-images");
+  if (a.noise.enabled()) throw InitError("--takeover-policy does not take --action-noise");
+  if (a.takeover_delay_max < 0) throw InitError("--takeover-delay-max must be >= 0");
+  if (a.out.empty()) throw InitError("--out is required");
+  require_writable_dir(a.out);
+  PolicyBundle bundle = load_policy_bundle(a.takeover_policy, a.threads);
+  const TaskConfig& tc = bundle.task;
+  if (tc.task != a.task) {
+    throw InitError("--takeover-policy '" + a.takeover_policy + "' was trained for '" + tc.task +
+                    "', not --task " + a.task);
+  }
+  BackboneInstance backbone;
+  if (tc.backbone) backbone = tc.make_backbone();
+  ThreadPool pool(tc.policy.threads);
+  sim::TaskConfig twin;
+  twin.split = a.split;
+  twin.fixture = a.fixture;
+  twin.robot_urdf = tc.field.robot.urdf;
+  sim::PolicyRolloutOptions opt;
+  opt.oracle_takeover = 0;
+  opt.record_takeover = true;
+  sim::PolicyRollout rollout(a.task, twin, *bundle.model, tc.field.pipeline,
+                             backbone.backbone.get(), tc.refs, pool, opt);
+  std::int64_t mine = 0;
+  for (std::int64_t i = 0; i < a.episodes; ++i) mine += (i % n == k);
+  ProgressBar bar("collect " + a.task + " (takeover)", mine);
+  std::int64_t done = 0, written = 0, no_takeover = 0, failed = 0, frames = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::int64_t i = 0; i < a.episodes; ++i) {
+    if (i % n != k) continue;
+    const std::uint64_t seed = static_cast<std::uint64_t>(a.seed_start + i);
+    rollout.set_oracle_takeover(takeover_delay(seed, a.takeover_delay_max));
+    const sim::PolicyEpisode ep = rollout.run(seed);
+    if (done < a.traces) {
+      const fs::path dir = fs::path(a.out) / "traces";
+      fs::create_directories(dir);
+      sim::write_trace_csv((dir / ("episode_" + std::to_string(seed) + ".csv")).string(), ep.trace);
+    }
+    if (ep.takeover_step < 0) {
+      ++no_takeover;
+    } else if (!ep.success) {
+      ++failed;
+    } else {
+      write_episode(episode_path(a.out, static_cast<std::int64_t>(seed)), ep.demo);
+      frames += ep.demo.frames;
+      ++written;
+    }
+    ++done;
+    bar.update(done, "ok " + std::to_string(written) + "  no takeover " +
+                         std::to_string(no_takeover) + "  failed " + std::to_string(failed));
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  bar.finish("ok " + std::to_string(written));
+  std::printf(
+      "collect %s (%s, takeover from %s, delay 0 - %d steps): %lld of %lld runs written to %s "
+      "(%lld frames); %lld without a takeover, %lld where the oracle then failed; %.2f "
+      "episodes/min\n",
+      a.task.c_str(), a.split.c_str(), a.takeover_policy.c_str(), a.takeover_delay_max,
+      static_cast<long long>(written), static_cast<long long>(done), a.out.c_str(),
+      static_cast<long long>(frames), static_cast<long long>(no_takeover),
+      static_cast<long long>(failed), 60.0 * done / std::max(wall, 1e-9));
+}
 
 void run_collect(const CollectArgs& a) {
   if (a.episodes < 1) throw InitError("--episodes must be >= 1");
   std::int64_t k = 0, n = 1;
   parse_shard(a.shard, k, n);
-  if (!a.no_images) {
-    if (a.out.empty()) throw InitError("--out is required (unless --no-images)");
+  if (a.traces < 0) throw InitError("--traces must be >= 0");
+  if (!a.takeover_policy.empty()) return run_takeover_collect(a, k, n);
+  if (!a.no_images || a.traces > 0) {
+    if (a.out.empty()) throw InitError("--out is required (unless --no-images without --traces)");
     require_writable_dir(a.out);
   }
   sim::TaskConfig cfg;
@@ -66,6 +160,11 @@ void run_collect(const CollectArgs& a) {
     sim::RolloutResult r = rollout.run(seed);
     physics_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ep).count();
     steps += r.steps;
+    if (done < a.traces) {
+      const fs::path dir = fs::path(a.out) / "traces";
+      fs::create_directories(dir);
+      sim::write_trace_csv((dir / ("episode_" + std::to_string(seed) + ".csv")).string(), r.trace);
+    }
     noise_sq += r.noise_rms_m * r.noise_rms_m * r.steps;
     if (r.success) {
       // Without images an episode cannot be a demonstration: success is only counted.
@@ -114,6 +213,9 @@ void register_collect_command(CLI::App& app) {
   cmd->add_option("--seed-start", args->seed_start, "first seed");
   cmd->add_option("--out", args->out, "output folder (created if missing)");
   cmd->add_option("--shard", args->shard, "k/n: run the seeds with index % n == k");
+  cmd->add_option("--traces", args->traces,
+                  "write per-step CSV traces (TCP, gripper, object position, success) of the "
+                  "first K runs, failed or not, to <out>/traces/");
   cmd->add_flag("--no-images", args->no_images,
                 "physics only: count oracle successes and time them, write nothing");
   cmd->add_option("--action-noise", args->noise.position_sigma_m,
@@ -122,6 +224,16 @@ void register_collect_command(CLI::App& app) {
   cmd->add_option("--noise-correlation", args->noise.correlation,
                   "AR(1) coefficient of that offset per 10 Hz step, in [0, 1)")
       ->check(CLI::Range(0.0, 0.999999));
+  cmd->add_option("--takeover-policy", args->takeover_policy,
+                  "DAgger-style recovery demonstrations (hang_mug): this policy file drives the "
+                  "arm, the oracle takes over a drawn delay after the policy's grasp lifted the "
+                  "mug, and the episode from the takeover on is written if the oracle succeeds");
+  cmd->add_option("--takeover-delay-max", args->takeover_delay_max,
+                  "with --takeover-policy: the largest delay (policy steps after the lift); each "
+                  "seed draws one from 0 to it")
+      ->capture_default_str();
+  cmd->add_option("--threads", args->threads,
+                  "with --takeover-policy: policy threads (default: the policy config's)");
   cmd->callback([args] { run_collect(*args); });
 }
 

@@ -38,6 +38,7 @@ struct EvalArgs {
   std::string policy, task, split = "test", fixture = "train", out, shard = "0/1";
   std::int64_t episodes = 50, seed_start = 100000;
   int videos = 3, traces = 3, threads = 0, video_view = 2, stop_on_success = 0, action_steps = 0;
+  int oracle_takeover = -1;
   std::vector<std::string> overrides;
 };
 
@@ -96,6 +97,7 @@ void run_eval(const EvalArgs& a) {
   opt.video_view = a.videos > 0 ? a.video_view : -1;
   opt.keep_first_field = true;
   opt.stable_success_steps = a.stop_on_success;
+  opt.oracle_takeover = a.oracle_takeover;
   sim::PolicyRollout rollout(task, twin, *bundle.model, tc.field.pipeline, backbone.backbone.get(),
                              tc.refs, pool, opt);
   const std::string label = tc.backbone_label();
@@ -156,16 +158,7 @@ void run_eval(const EvalArgs& a) {
     if (runs <= a.traces) {
       fs::create_directories(fs::path(a.out) / "traces");
       trace = (fs::path(a.out) / "traces" / ("episode_" + std::to_string(seed) + ".csv")).string();
-      std::ofstream f(trace);
-      f << "step,tcp_x,tcp_y,tcp_z,gripper_width,object_x,object_y,object_z,success\n";
-      for (std::size_t k = 0; k < ep.trace.size(); ++k) {
-        const auto& r = ep.trace[k];
-        char line[256];
-        std::snprintf(line, sizeof line, "%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d\n", k + 1, r[0],
-                      r[1], r[2], r[3], r[4], r[5], r[6], static_cast<int>(r[7]));
-        f << line;
-      }
-      if (!f) throw InitError("eval: cannot write '" + trace + "'");
+      sim::write_trace_csv(trace, ep.trace);
     }
     if (runs == 1 && !ep.first_field.empty()) {
       std::vector<PictureView> pics;
@@ -183,6 +176,7 @@ void run_eval(const EvalArgs& a) {
                         {"object_yaw", ep.object_yaw},
                         {"success", ep.success},
                         {"first_success_step", ep.first_success_step},
+                        {"takeover_step", ep.takeover_step},
                         {"outcome", sim::outcome_name(summary.outcome)},
                         {"object_max_rise_m", summary.max_rise_m},
                         {"object_final_rise_m", summary.final_rise_m},
@@ -232,6 +226,7 @@ void run_eval(const EvalArgs& a) {
                                  {"outcomes", outcomes},
                                  {"left_table", left_table},
                                  {"stop_on_success", a.stop_on_success},
+                                 {"oracle_takeover", a.oracle_takeover},
                                  {"wall_s", wall_s},
                                  {"runs", episodes}};
   std::ofstream(fs::path(a.out) / "eval.json") << report.dump(2) << "\n";
@@ -246,6 +241,12 @@ void run_eval(const EvalArgs& a) {
      << (overrides.empty() ? "" : "; overrides: ");
   for (std::size_t i = 0; i < overrides.size(); ++i) md << (i ? ", " : "") << overrides[i];
   md << ".\n\n";
+  if (a.oracle_takeover >= 0) {
+    md << "**Diagnosis, not the policy's success rate:** `--oracle-takeover " << a.oracle_takeover
+       << "` handed the arm to the oracle " << a.oracle_takeover
+       << " steps after the policy's grasp had lifted the object " << sim::kTakeoverRiseM * 100
+       << " cm.\n\n";
+  }
   std::snprintf(line, sizeof line,
                 "**Success: %lld / %lld = %.1f %%** (95 %% Wilson interval %.1f - %.1f %%); "
                 "%lld failed steps; wall time %.0f s.\n\n",
@@ -278,12 +279,16 @@ void run_eval(const EvalArgs& a) {
     md << line;
   }
   std::printf(
-      "%s %s: %lld / %lld successes = %.1f %% (95 %% CI %.1f - %.1f %%), backbone %s; "
+      "%s %s%s: %lld / %lld successes = %.1f %% (95 %% CI %.1f - %.1f %%), backbone %s; "
       "policy step p50 %.1f ms p99 %.1f ms; fields p50 %.1f ms; %.0f s; wrote %s/eval.{json,md}\n",
-      task.c_str(), a.split.c_str(), static_cast<long long>(successes),
-      static_cast<long long>(runs), 100 * w.rate, 100 * w.low, 100 * w.high, label.c_str(),
-      percentile(policy_ms, 0.5), percentile(policy_ms, 0.99), percentile(fields_ms, 0.5), wall_s,
-      a.out.c_str());
+      task.c_str(), a.split.c_str(),
+      a.oracle_takeover >= 0
+          ? (" (oracle takeover " + std::to_string(a.oracle_takeover) + " steps after the lift)")
+                .c_str()
+          : "",
+      static_cast<long long>(successes), static_cast<long long>(runs), 100 * w.rate, 100 * w.low,
+      100 * w.high, label.c_str(), percentile(policy_ms, 0.5), percentile(policy_ms, 0.99),
+      percentile(fields_ms, 0.5), wall_s, a.out.c_str());
 }
 
 }  // namespace
@@ -329,6 +334,12 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--stop-on-success", a->stop_on_success,
                   "End an episode once success has held this many steps (0: run all 400 steps "
                   "and judge the final state, as spec §7)")
+      ->capture_default_str();
+  cmd->add_option("--oracle-takeover", a->oracle_takeover,
+                  "Diagnosis (hang_mug): K steps after the policy's grasp has lifted the mug 5 cm "
+                  "the oracle takes the arm and hangs it (-1: never); tells grasp failures from "
+                  "carry / hang failures, and how far into the carry the policy's states recover")
+      ->check(CLI::Range(-1, 400))
       ->capture_default_str();
   cmd->callback([a] { run_eval(*a); });
 }

@@ -1,0 +1,103 @@
+// The oracle takeover of sim::PolicyRollout (eval --oracle-takeover, collect --takeover-policy)
+// with the committed Hang Mug policy driving until the takeover: the recorded demonstration is
+// the episode from the takeover on, in the authors' layout, continuous with what the policy
+// did before it, and a file that reads back the same.
+#include <gtest/gtest.h>
+
+#if GENDP_HAVE_BULLET
+#include <unistd.h>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/init_error.h"
+#include "platform/episode_file.h"
+#include "platform/thread_pool.h"
+#include "sim_bullet/policy_rollout.h"
+#include "support/policy_bundle.h"
+#include "tests/support/robot_test_assets.h"
+
+namespace gendp::tools {
+namespace {
+
+std::vector<std::string> paths(const std::string& task) {
+  return {"robot.urdf=" + test::panda_urdf_path(),
+          "refs=" + test::repo_root() + "/configs/refs/" + task + "_twin_parts.npy"};
+}
+
+struct Rollout {
+  PolicyBundle bundle;
+  BackboneInstance backbone;
+  ThreadPool pool{2};
+  std::unique_ptr<sim::PolicyRollout> rollout;
+  Rollout(const std::string& task, const sim::PolicyRolloutOptions& opt)
+      : bundle(load_policy_bundle(test::repo_root() + "/policies/" + task + ".safetensors", 2,
+                                  paths(task))) {
+    backbone = bundle.task.make_backbone();
+    sim::TaskConfig twin;
+    twin.robot_urdf = bundle.task.field.robot.urdf;
+    rollout =
+        std::make_unique<sim::PolicyRollout>(task, twin, *bundle.model, bundle.task.field.pipeline,
+                                             backbone.backbone.get(), bundle.task.refs, pool, opt);
+  }
+};
+
+TEST(PolicyTakeover, RecordsTheOracleFromTheTakeoverOn) {
+  sim::PolicyRolloutOptions opt;
+  opt.oracle_takeover = 10;
+  opt.record_takeover = true;
+  Rollout r("hang_mug", opt);
+  const sim::PolicyEpisode ep = r.rollout->run(300001);
+  ASSERT_GE(ep.takeover_step, 10) << "the policy never lifted the mug on this seed";
+  const Episode& d = ep.demo;
+  d.validate("takeover demo");
+  // The recording ends where the oracle is done, and holds every step from the takeover on.
+  EXPECT_EQ(d.frames, ep.steps - ep.takeover_step);
+  EXPECT_LT(ep.steps, 400);
+  EXPECT_EQ(d.views.size(), 4u);
+  // Its first frame is the state the policy left: the TCP and width traced after the step
+  // before the takeover, the mug lifted in the hand.
+  const auto& before = ep.trace[static_cast<std::size_t>(ep.takeover_step - 1)];
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(d.ee_pos[c], before[c], 1e-4) << c;
+  EXPECT_NEAR(d.joint_pos[7], before[3], 1e-4);
+  EXPECT_GT(before[6], ep.trace.front()[6] + sim::kTakeoverRiseM);
+  // The oracle keeps squeezing while it carries: its first commands close the gripper.
+  EXPECT_EQ(d.cartesian_action[6], 0.0);
+  EXPECT_TRUE(ep.success);
+
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("gendp_takeover_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = episode_path(dir.string(), 300001);
+  write_episode(path, d);
+  const Episode back = read_episode(path);
+  EXPECT_EQ(back.frames, d.frames);
+  EXPECT_EQ(back.cartesian_action, d.cartesian_action);
+  EXPECT_EQ(back.view(d.views[0].name)->depth, d.views[0].depth);
+  std::filesystem::remove_all(dir);
+
+  // Without recording the same takeover happens at the same step and the episode runs to the
+  // end (the criterion on the final state).
+  sim::PolicyRolloutOptions plain = opt;
+  plain.record_takeover = false;
+  Rollout q("hang_mug", plain);
+  const sim::PolicyEpisode e2 = q.rollout->run(300001);
+  EXPECT_EQ(e2.takeover_step, ep.takeover_step);
+  EXPECT_EQ(e2.steps, 400);
+  EXPECT_EQ(e2.demo.frames, 0);
+}
+
+TEST(PolicyTakeover, OnlyHangMugHasOne) {
+  sim::PolicyRolloutOptions opt;
+  opt.oracle_takeover = 0;
+  try {
+    Rollout r("insert_pencil", opt);
+    ADD_FAILURE() << "no error";
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("insert_pencil"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace gendp::tools
+#endif
