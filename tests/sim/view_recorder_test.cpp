@@ -96,7 +96,7 @@ TEST(ViewRecorder, AppendingTheLatestRenderIsRecording) {
   a.begin(ea);
   b.begin(eb);
   EXPECT_THROW(b.append_latest(eb), InitError);  // nothing rendered yet
-  a.render(s, Lighting{});  // a frame seen, not recorded
+  a.render(s, Lighting{});                       // a frame seen, not recorded
   b.render(s, Lighting{});
   a.record(s, Lighting{}, ea);
   b.render(s, Lighting{});
