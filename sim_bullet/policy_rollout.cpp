@@ -62,10 +62,8 @@ PolicyRollout::PolicyRollout(const std::string& task_name, const TaskConfig& tas
         view, it->intrinsic_matrix(), it->extrinsic_matrix(), it->width, it->height));
     view_index_.push_back(static_cast<int>(it - rig.begin()));
   }
-  if (options_.oracle_takeover >= 0 && task_name != "hang_mug") {
-    throw InitError("eval: the oracle takeover is implemented for hang_mug only, not '" +
-                    task_name + "'");
-  }
+  takeover_supported_ = task_name == "hang_mug";
+  set_oracle_takeover(options_.oracle_takeover);
   if (options_.video_view >= static_cast<int>(cameras_.cameras().size())) {
     throw InitError("eval: video view " + std::to_string(options_.video_view) + " out of range");
   }
@@ -85,6 +83,15 @@ PolicyRollout::PolicyRollout(const std::string& task_name, const TaskConfig& tas
 }
 
 PolicyRollout::~PolicyRollout() = default;
+
+void PolicyRollout::set_oracle_takeover(int delay_steps) {
+  if (delay_steps >= 0 && !takeover_supported_) {
+    throw InitError(
+        std::string("eval: the oracle takeover is implemented for hang_mug only, not '") +
+        task_->name() + "'");
+  }
+  options_.oracle_takeover = delay_steps;
+}
 
 bool PolicyRollout::observe(int slot, PolicyEpisode& ep) {
   for (std::size_t v = 0; v < views_.size(); ++v) {

@@ -102,8 +102,9 @@ class PolicyRollout {
   PolicyEpisode run(std::uint64_t seed);
   // Videos on (the options' video_view) or off for the next runs.
   void record_video(bool on) { video_on_ = on; }
-  // The takeover delay of the next runs (PolicyRolloutOptions::oracle_takeover).
-  void set_oracle_takeover(int delay_steps) { options_.oracle_takeover = delay_steps; }
+  // The takeover delay of the next runs (PolicyRolloutOptions::oracle_takeover); InitError for
+  // a delay >= 0 on a task without a takeover.
+  void set_oracle_takeover(int delay_steps);
   Task& task() { return *task_; }
   const ObservationPipeline& pipeline() const { return *pipeline_; }
   // The views of the last computed frame (pictures).
@@ -131,6 +132,7 @@ class PolicyRollout {
   std::vector<std::vector<float>> fields_;  // n_obs_steps frames, oldest first
   std::vector<double> q_;
   bool video_on_ = true;
+  bool takeover_supported_ = false;  // the task has an oracle that can take over (Hang Mug)
 };
 
 }  // namespace gendp::sim

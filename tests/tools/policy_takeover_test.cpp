@@ -96,6 +96,10 @@ TEST(PolicyTakeover, OnlyHangMugHasOne) {
   } catch (const InitError& e) {
     EXPECT_NE(std::string(e.what()).find("insert_pencil"), std::string::npos) << e.what();
   }
+  opt.oracle_takeover = -1;  // built without one, then asked for one
+  Rollout r("insert_pencil", opt);
+  EXPECT_THROW(r.rollout->set_oracle_takeover(0), InitError);
+  r.rollout->set_oracle_takeover(-1);  // off stays allowed
 }
 
 }  // namespace
