@@ -29,6 +29,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <span>
 #include <string>
 
 #include "core/init_error.h"
@@ -53,6 +54,13 @@ struct CollectArgs {
   int takeover_delay_max = 120, threads = 0;
   sim::ActionNoiseConfig noise;
 };
+
+// <out>/traces/episode_<seed>.csv, the columns of gendp eval's traces.
+void write_trace(const std::string& out, std::uint64_t seed, std::span<const sim::TraceRow> rows) {
+  const fs::path dir = fs::path(out) / "traces";
+  fs::create_directories(dir);
+  sim::write_trace_csv((dir / ("episode_" + std::to_string(seed) + ".csv")).string(), rows);
+}
 
 // The takeover delay of a seed, uniform-ish over 0 .. max (splitmix64's finaliser).
 int takeover_delay(std::uint64_t seed, int max) {
@@ -98,9 +106,7 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
     rollout.set_oracle_takeover(takeover_delay(seed, a.takeover_delay_max));
     const sim::PolicyEpisode ep = rollout.run(seed);
     if (done < a.traces) {
-      const fs::path dir = fs::path(a.out) / "traces";
-      fs::create_directories(dir);
-      sim::write_trace_csv((dir / ("episode_" + std::to_string(seed) + ".csv")).string(), ep.trace);
+      write_trace(a.out, seed, ep.trace);
     }
     if (ep.takeover_step < 0) {
       ++no_takeover;
@@ -161,9 +167,7 @@ void run_collect(const CollectArgs& a) {
     physics_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ep).count();
     steps += r.steps;
     if (done < a.traces) {
-      const fs::path dir = fs::path(a.out) / "traces";
-      fs::create_directories(dir);
-      sim::write_trace_csv((dir / ("episode_" + std::to_string(seed) + ".csv")).string(), r.trace);
+      write_trace(a.out, seed, r.trace);
     }
     noise_sq += r.noise_rms_m * r.noise_rms_m * r.steps;
     if (r.success) {
