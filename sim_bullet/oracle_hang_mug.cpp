@@ -127,11 +127,31 @@ int HangMugOracle::grasp_mode_in_hand(HangMugTask& task) {
   return best;
 }
 
-void HangMugOracle::take_over_holding() {
+void HangMugOracle::take_over_holding(double lift_m) {
   const Eigen::Isometry3d tcp = task_.controller().tcp_pose();
   mug_in_tcp_ = tcp.inverse() * task_.mug_pose();
   motion_.reset(tcp, 0.0);
-  enter(Phase::kAbovePreHang);
+  if (lift_m > 0.0) {
+    goal_ = tcp;
+    goal_.translation().z() += lift_m;
+    enter(Phase::kLift);
+  } else {
+    enter(Phase::kAbovePreHang);
+  }
+}
+
+void HangMugOracle::take_over_grasping() {
+  const Eigen::Isometry3d tcp = task_.controller().tcp_pose();
+  motion_.reset(tcp, task_.robot().gripper_width());
+  const Eigen::Vector3d d = tcp.translation() - grasp_tcp_.translation();
+  const bool above =
+      d.head<2>().norm() <= kDescendRadiusM && d.z() >= -0.002 && d.z() <= kDescendHeightM;
+  if (above) {
+    motion_.set_gripper(kOpenWidth);
+    enter(Phase::kDescend);
+  } else {
+    enter(Phase::kPreGrasp);
+  }
 }
 
 void HangMugOracle::start_tilt() {

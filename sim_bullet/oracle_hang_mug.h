@@ -23,8 +23,18 @@ class HangMugOracle {
   // Carry on from the current state with the mug already in the hand (a policy's grasp, for
   // the eval's oracle takeover): the mug is measured in the hand as after the oracle's own
   // grasp, the command starts at the measured TCP with the fingers closing, and the next
-  // action heads for the pre-hang pose. Call before the first next_action.
-  void take_over_holding();
+  // action heads for the pre-hang pose. With lift_m > 0 (a mug gripped but not yet lifted
+  // clear of the table) the hand first rises lift_m straight up, as after the oracle's grasp.
+  // Call before the first next_action.
+  void take_over_holding(double lift_m = 0.0);
+  // Carry on from the current state with the mug not in the hand (a policy reaching for it or
+  // fumbling the grasp): the oracle constructed now has planned its grasp on the mug where it
+  // stands now; from a TCP already above that grasp point (within kDescendRadiusM horizontally,
+  // at most kDescendHeightM above it) the hand opens and descends straight onto it, from
+  // anywhere else it goes through the pre-grasp pose above. Call before the first next_action.
+  void take_over_grasping();
+  static constexpr double kDescendRadiusM = 0.015;
+  static constexpr double kDescendHeightM = 0.10;
   // The grasp mode whose rim point (the angle around the rim) is nearest to where the TCP
   // holds the mug now: the hang point a takeover pairs with the policy's grasp, as the
   // demonstrations pair them.

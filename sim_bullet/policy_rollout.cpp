@@ -64,6 +64,7 @@ PolicyRollout::PolicyRollout(const std::string& task_name, const TaskConfig& tas
   }
   takeover_supported_ = task_name == "hang_mug";
   set_oracle_takeover(options_.oracle_takeover);
+  set_oracle_takeover_at_step(options_.oracle_takeover_at_step);
   if (options_.video_view >= static_cast<int>(cameras_.cameras().size())) {
     throw InitError("eval: video view " + std::to_string(options_.video_view) + " out of range");
   }
@@ -90,7 +91,22 @@ void PolicyRollout::set_oracle_takeover(int delay_steps) {
         std::string("eval: the oracle takeover is implemented for hang_mug only, not '") +
         task_->name() + "'");
   }
+  if (delay_steps >= 0 && options_.oracle_takeover_at_step >= 0) {
+    throw InitError("eval: a takeover after the lift and one at a fixed step exclude each other");
+  }
   options_.oracle_takeover = delay_steps;
+}
+
+void PolicyRollout::set_oracle_takeover_at_step(int step) {
+  if (step >= 0 && !takeover_supported_) {
+    throw InitError(
+        std::string("eval: the oracle takeover is implemented for hang_mug only, not '") +
+        task_->name() + "'");
+  }
+  if (step >= 0 && options_.oracle_takeover >= 0) {
+    throw InitError("eval: a takeover after the lift and one at a fixed step exclude each other");
+  }
+  options_.oracle_takeover_at_step = step;
 }
 
 bool PolicyRollout::observe(int slot, PolicyEpisode& ep) {
@@ -158,10 +174,17 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
   const double object_z0 = task.scene().pose(task.objects().front().second).position[2];
   int lift_step = -1;
   // The oracle takes the arm (oracle_takeover) at step t: recording starts with this frame.
+  // Held but not yet lifted kTakeoverRiseM (a fixed-step takeover during the grasp): the oracle
+  // first lifts it to its own lift height (0.12 m).
   auto take_over = [&](int t) {
     auto& hang = static_cast<HangMugTask&>(task);
     oracle = std::make_unique<HangMugOracle>(hang, HangMugOracle::grasp_mode_in_hand(hang));
-    oracle->take_over_holding();
+    if (task.robot().grasp_engaged()) {
+      const double rise = task.scene().pose(task.objects().front().second).position[2] - object_z0;
+      oracle->take_over_holding(lift_step < 0 ? std::max(0.0, 0.12 - rise) : 0.0);
+    } else {
+      oracle->take_over_grasping();
+    }
     ep.takeover_step = t;
     if (options_.record_takeover) {
       cameras_.begin_recording(ep.demo);
@@ -171,12 +194,13 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
   const bool takeover_on = options_.oracle_takeover >= 0;
   for (int t = 0; !task.done(); ++t) {
     const bool held = task.robot().grasp_engaged();
+    if (!oracle && lift_step < 0 && held &&
+        task.scene().pose(task.objects().front().second).position[2] > object_z0 + kTakeoverRiseM)
+      lift_step = t;
     if (takeover_on && !oracle) {
-      if (lift_step < 0 && held &&
-          task.scene().pose(task.objects().front().second).position[2] > object_z0 + kTakeoverRiseM)
-        lift_step = t;
       if (lift_step >= 0 && t == lift_step + options_.oracle_takeover && held) take_over(t);
     }
+    if (!oracle && t == options_.oracle_takeover_at_step) take_over(t);
     const int r = t % n_act;
     // Once the oracle has the arm (oracle_takeover) no field is built; the cameras still render.
     const bool need_obs = !oracle && (r == 0 || n_act - r <= n_obs - 1);

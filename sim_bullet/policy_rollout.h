@@ -48,6 +48,12 @@ struct PolicyRolloutOptions {
   // success says whether the policy's grasps can be hung at all; at larger delays, from how
   // far into the carry the policy's states can still be recovered.
   int oracle_takeover = -1;
+  // Hang Mug only, instead of oracle_takeover: the oracle takes the arm at this step of the
+  // episode whatever the policy has done by then: with the mug in the hand as above (first
+  // lifting it clear of the table if it is not yet), otherwise with a fresh grasp of the mug
+  // where it stands (HangMugOracle::take_over_grasping). Recovery data for the approach and
+  // the grasp, which a takeover after the lift never labels. -1 = never.
+  int oracle_takeover_at_step = -1;
   // With a takeover, record the frames from it on as a demonstration (PolicyEpisode::demo,
   // the authors' layout, the oracle's commands as the actions), ending where the oracle is
   // done as its own demonstrations do: DAgger-style recovery data from the states the policy
@@ -105,6 +111,9 @@ class PolicyRollout {
   // The takeover delay of the next runs (PolicyRolloutOptions::oracle_takeover); InitError for
   // a delay >= 0 on a task without a takeover.
   void set_oracle_takeover(int delay_steps);
+  // The takeover step of the next runs (PolicyRolloutOptions::oracle_takeover_at_step); the
+  // same InitErrors, and for both kinds of takeover at once.
+  void set_oracle_takeover_at_step(int step);
   Task& task() { return *task_; }
   const ObservationPipeline& pipeline() const { return *pipeline_; }
   // The views of the last computed frame (pictures).

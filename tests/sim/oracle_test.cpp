@@ -131,6 +131,47 @@ TEST(Oracle, HangMugTakeOverHoldingHangsTheHeldMug) {
   }
 }
 
+// A takeover before the grasp: from the approach (far from the mug) the new oracle goes through
+// the pre-grasp pose; from the descent (above its rim point) it descends straight onto it, with
+// the grasp mode read off the TCP's place over the rim. Both hang the mug, the first after it
+// was moved away from where the first oracle planned its grasp.
+TEST(Oracle, HangMugTakeOverGraspingGraspsAndHangs) {
+  TaskConfig cfg;
+  HangMugTask task(cfg);
+  for (const std::uint64_t seed : {100ull, 101ull, 102ull}) {
+    for (const bool in_descent : {false, true}) {
+      task.reset(seed);
+      const int mode = static_cast<int>(seed % HangMugOracle::kNumGraspModes);
+      HangMugOracle first(task, mode);
+      int steps = 0;
+      if (in_descent) {
+        while (!task.done() && std::string(first.phase_name()) != "descend")
+          task.step(first.next_action());
+        for (int i = 0; i < 3; ++i) task.step(first.next_action());
+      } else {
+        for (; steps < 4; ++steps) task.step(first.next_action());
+        // As if the policy had nudged the mug: 3 cm and 0.3 rad off where the first oracle
+        // planned its grasp; the new oracle plans on the mug where it stands.
+        Eigen::Isometry3d moved = task.mug_pose();
+        moved.translation() += Eigen::Vector3d(0.03, -0.02, 0.0);
+        moved.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) * moved.linear();
+        task.scene().set_pose(task.mug_id(), to_body_pose(moved));
+      }
+      ASSERT_FALSE(task.robot().grasp_engaged()) << "seed " << seed;
+      const int in_hand = HangMugOracle::grasp_mode_in_hand(task);
+      if (in_descent) {
+        EXPECT_EQ(in_hand, mode) << "seed " << seed;
+      }
+      HangMugOracle second(task, in_hand);
+      second.take_over_grasping();
+      EXPECT_STREQ(second.phase_name(), in_descent ? "descend" : "pre_grasp") << "seed " << seed;
+      while (!task.done() && !second.finished()) task.step(second.next_action());
+      EXPECT_TRUE(second.finished()) << "seed " << seed << " descent " << in_descent;
+      EXPECT_TRUE(task.success()) << "seed " << seed << " descent " << in_descent;
+    }
+  }
+}
+
 // Without a grasp (gripper kept open) the oracle's motions must not accidentally "succeed":
 // the success test is not trivially true.
 TEST(Oracle, HangMugFailsWhenTheGripperNeverCloses) {

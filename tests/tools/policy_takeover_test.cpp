@@ -87,6 +87,32 @@ TEST(PolicyTakeover, RecordsTheOracleFromTheTakeoverOn) {
   EXPECT_EQ(e2.demo.frames, 0);
 }
 
+// A takeover at a fixed step before the policy's grasp: the oracle grasps the mug afresh where
+// it stands (recovery labels for the approach), its first command the open approach width.
+TEST(PolicyTakeover, AtAStepBeforeTheGraspTheOracleGraspsAfresh) {
+  sim::PolicyRolloutOptions opt;
+  opt.oracle_takeover_at_step = 12;
+  opt.record_takeover = true;
+  Rollout r("hang_mug", opt);
+  const sim::PolicyEpisode ep = r.rollout->run(300001);
+  ASSERT_EQ(ep.takeover_step, 12);
+  const Episode& d = ep.demo;
+  d.validate("takeover demo");
+  EXPECT_EQ(d.frames, ep.steps - 12);
+  const auto& before = ep.trace[11];
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(d.ee_pos[c], before[c], 1e-4) << c;
+  // The mug still stands where reset put it (the policy had not reached it).
+  EXPECT_NEAR(before[6], ep.trace.front()[6], 2e-3);
+  EXPECT_NEAR(d.cartesian_action[6], 0.045, 1e-6);
+  EXPECT_TRUE(ep.success);
+
+  // The two kinds of takeover exclude each other.
+  EXPECT_THROW(r.rollout->set_oracle_takeover(0), InitError);
+  r.rollout->set_oracle_takeover_at_step(-1);
+  r.rollout->set_oracle_takeover(0);
+  EXPECT_THROW(r.rollout->set_oracle_takeover_at_step(5), InitError);
+}
+
 TEST(PolicyTakeover, OnlyHangMugHasOne) {
   sim::PolicyRolloutOptions opt;
   opt.oracle_takeover = 0;
@@ -100,6 +126,8 @@ TEST(PolicyTakeover, OnlyHangMugHasOne) {
   Rollout r("insert_pencil", opt);
   EXPECT_THROW(r.rollout->set_oracle_takeover(0), InitError);
   r.rollout->set_oracle_takeover(-1);  // off stays allowed
+  EXPECT_THROW(r.rollout->set_oracle_takeover_at_step(0), InitError);
+  r.rollout->set_oracle_takeover_at_step(-1);
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 // gendp collect --task hang_mug --split train --episodes 200 --seed-start S --out DIR
 //               [--shard k/n] [--no-images] [--traces K]
 //               [--action-noise SIGMA_M [--noise-correlation RHO]]
-//               [--takeover-policy FILE [--takeover-delay-max D] [--threads T]]
+//               [--takeover-policy FILE [--takeover-delay-max D | --takeover-at-step A:B]
+//                [--threads T]]
 // Runs the task's privileged-state oracle for seeds S .. S + episodes - 1 (this shard's share:
 // the seeds whose index i has i % n == k) and writes every SUCCESSFUL run as
 // DIR/episode_<seed>.hdf5 (authors' layout, platform/episode_file.h: written to a temporary
@@ -20,6 +21,10 @@
 // commands as the actions, when the oracle then succeeds: demonstrations that start from the
 // states the policy reaches rather than the oracle's own. Runs without a takeover (the policy
 // never lifted the mug, or let it go before d) are counted and not written.
+// --takeover-at-step A:B instead has the oracle take over at an episode step drawn per seed from
+// A .. B (oracle_takeover_at_step) whatever the policy is doing: while it reaches for the mug
+// or grasps it, the oracle grasps it afresh, so the approach and the grasp get recovery labels
+// too; with the mug already in the hand it carries on as above.
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
@@ -52,6 +57,7 @@ struct CollectArgs {
   bool no_images = false;
   std::string takeover_policy;
   int takeover_delay_max = 120, threads = 0;
+  std::string takeover_at_step;  // "A:B", empty: the delay after the lift
   sim::ActionNoiseConfig noise;
 };
 
@@ -75,6 +81,15 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
   if (a.no_images) throw InitError("--takeover-policy records images: drop --no-images");
   if (a.noise.enabled()) throw InitError("--takeover-policy does not take --action-noise");
   if (a.takeover_delay_max < 0) throw InitError("--takeover-delay-max must be >= 0");
+  int step_min = -1, step_max = -1;
+  if (!a.takeover_at_step.empty()) {
+    int used = 0;
+    const std::string& r = a.takeover_at_step;
+    if (std::sscanf(r.c_str(), "%d:%d%n", &step_min, &step_max, &used) != 2 ||
+        used != static_cast<int>(r.size()) || step_min < 0 || step_max < step_min) {
+      throw InitError("--takeover-at-step wants A:B with 0 <= A <= B, got '" + r + "'");
+    }
+  }
   if (a.out.empty()) throw InitError("--out is required");
   require_writable_dir(a.out);
   PolicyBundle bundle = load_policy_bundle(a.takeover_policy, a.threads);
@@ -91,7 +106,6 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
   twin.fixture = a.fixture;
   twin.robot_urdf = tc.field.robot.urdf;
   sim::PolicyRolloutOptions opt;
-  opt.oracle_takeover = 0;
   opt.record_takeover = true;
   sim::PolicyRollout rollout(a.task, twin, *bundle.model, tc.field.pipeline,
                              backbone.backbone.get(), tc.refs, pool, opt);
@@ -103,7 +117,11 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
   for (std::int64_t i = 0; i < a.episodes; ++i) {
     if (i % n != k) continue;
     const std::uint64_t seed = static_cast<std::uint64_t>(a.seed_start + i);
-    rollout.set_oracle_takeover(takeover_delay(seed, a.takeover_delay_max));
+    if (step_min >= 0) {
+      rollout.set_oracle_takeover_at_step(step_min + takeover_delay(seed, step_max - step_min));
+    } else {
+      rollout.set_oracle_takeover(takeover_delay(seed, a.takeover_delay_max));
+    }
     const sim::PolicyEpisode ep = rollout.run(seed);
     if (done < a.traces) {
       write_trace(a.out, seed, ep.trace);
@@ -123,11 +141,14 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   bar.finish("ok " + std::to_string(written));
+  const std::string when =
+      step_min >= 0 ? "at step " + std::to_string(step_min) + " - " + std::to_string(step_max)
+                    : "delay 0 - " + std::to_string(a.takeover_delay_max) + " steps";
   std::printf(
-      "collect %s (%s, takeover from %s, delay 0 - %d steps): %lld of %lld runs written to %s "
+      "collect %s (%s, takeover from %s, %s): %lld of %lld runs written to %s "
       "(%lld frames); %lld without a takeover, %lld where the oracle then failed; %.2f "
       "episodes/min\n",
-      a.task.c_str(), a.split.c_str(), a.takeover_policy.c_str(), a.takeover_delay_max,
+      a.task.c_str(), a.split.c_str(), a.takeover_policy.c_str(), when.c_str(),
       static_cast<long long>(written), static_cast<long long>(done), a.out.c_str(),
       static_cast<long long>(frames), static_cast<long long>(no_takeover),
       static_cast<long long>(failed), 60.0 * done / std::max(wall, 1e-9));
@@ -139,6 +160,7 @@ void run_collect(const CollectArgs& a) {
   parse_shard(a.shard, k, n);
   if (a.traces < 0) throw InitError("--traces must be >= 0");
   if (!a.takeover_policy.empty()) return run_takeover_collect(a, k, n);
+  if (!a.takeover_at_step.empty()) throw InitError("--takeover-at-step needs --takeover-policy");
   if (!a.no_images || a.traces > 0) {
     if (a.out.empty()) throw InitError("--out is required (unless --no-images without --traces)");
     require_writable_dir(a.out);
@@ -232,10 +254,15 @@ void register_collect_command(CLI::App& app) {
                   "DAgger-style recovery demonstrations (hang_mug): this policy file drives the "
                   "arm, the oracle takes over a drawn delay after the policy's grasp lifted the "
                   "mug, and the episode from the takeover on is written if the oracle succeeds");
-  cmd->add_option("--takeover-delay-max", args->takeover_delay_max,
-                  "with --takeover-policy: the largest delay (policy steps after the lift); each "
-                  "seed draws one from 0 to it")
-      ->capture_default_str();
+  auto* delay = cmd->add_option("--takeover-delay-max", args->takeover_delay_max,
+                                "with --takeover-policy: the largest delay (policy steps after "
+                                "the lift); each seed draws one from 0 to it")
+                    ->capture_default_str();
+  cmd->add_option("--takeover-at-step", args->takeover_at_step,
+                  "with --takeover-policy, instead of the delay after the lift: A:B, the oracle "
+                  "takes over at an episode step each seed draws from A to B, re-grasping the mug "
+                  "if the policy does not hold it (recovery labels for the approach and grasp)")
+      ->excludes(delay);
   cmd->add_option("--threads", args->threads,
                   "with --takeover-policy: policy threads (default: the policy config's)");
   cmd->callback([args] { run_collect(*args); });

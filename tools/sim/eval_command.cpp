@@ -38,7 +38,7 @@ struct EvalArgs {
   std::string policy, task, split = "test", fixture = "train", out, shard = "0/1";
   std::int64_t episodes = 50, seed_start = 100000;
   int videos = 3, traces = 3, threads = 0, video_view = 2, stop_on_success = 0, action_steps = 0;
-  int oracle_takeover = -1;
+  int oracle_takeover = -1, oracle_takeover_at_step = -1;
   std::vector<std::string> overrides;
 };
 
@@ -98,6 +98,7 @@ void run_eval(const EvalArgs& a) {
   opt.keep_first_field = true;
   opt.stable_success_steps = a.stop_on_success;
   opt.oracle_takeover = a.oracle_takeover;
+  opt.oracle_takeover_at_step = a.oracle_takeover_at_step;
   sim::PolicyRollout rollout(task, twin, *bundle.model, tc.field.pipeline, backbone.backbone.get(),
                              tc.refs, pool, opt);
   const std::string label = tc.backbone_label();
@@ -227,6 +228,7 @@ void run_eval(const EvalArgs& a) {
                                  {"left_table", left_table},
                                  {"stop_on_success", a.stop_on_success},
                                  {"oracle_takeover", a.oracle_takeover},
+                                 {"oracle_takeover_at_step", a.oracle_takeover_at_step},
                                  {"wall_s", wall_s},
                                  {"runs", episodes}};
   std::ofstream(fs::path(a.out) / "eval.json") << report.dump(2) << "\n";
@@ -246,6 +248,11 @@ void run_eval(const EvalArgs& a) {
        << "` handed the arm to the oracle " << a.oracle_takeover
        << " steps after the policy's grasp had lifted the object " << sim::kTakeoverRiseM * 100
        << " cm.\n\n";
+  }
+  if (a.oracle_takeover_at_step >= 0) {
+    md << "**Diagnosis, not the policy's success rate:** `--oracle-takeover-at-step "
+       << a.oracle_takeover_at_step << "` handed the arm to the oracle at step "
+       << a.oracle_takeover_at_step << " of every episode.\n\n";
   }
   std::snprintf(line, sizeof line,
                 "**Success: %lld / %lld = %.1f %%** (95 %% Wilson interval %.1f - %.1f %%); "
@@ -278,17 +285,19 @@ void run_eval(const EvalArgs& a) {
                   percentile(*v, 0.99), v->size());
     md << line;
   }
+  std::string takeover_label;
+  if (a.oracle_takeover >= 0)
+    takeover_label =
+        " (oracle takeover " + std::to_string(a.oracle_takeover) + " steps after the lift)";
+  if (a.oracle_takeover_at_step >= 0)
+    takeover_label = " (oracle takeover at step " + std::to_string(a.oracle_takeover_at_step) + ")";
   std::printf(
       "%s %s%s: %lld / %lld successes = %.1f %% (95 %% CI %.1f - %.1f %%), backbone %s; "
       "policy step p50 %.1f ms p99 %.1f ms; fields p50 %.1f ms; %.0f s; wrote %s/eval.{json,md}\n",
-      task.c_str(), a.split.c_str(),
-      a.oracle_takeover >= 0
-          ? (" (oracle takeover " + std::to_string(a.oracle_takeover) + " steps after the lift)")
-                .c_str()
-          : "",
-      static_cast<long long>(successes), static_cast<long long>(runs), 100 * w.rate, 100 * w.low,
-      100 * w.high, label.c_str(), percentile(policy_ms, 0.5), percentile(policy_ms, 0.99),
-      percentile(fields_ms, 0.5), wall_s, a.out.c_str());
+      task.c_str(), a.split.c_str(), takeover_label.c_str(), static_cast<long long>(successes),
+      static_cast<long long>(runs), 100 * w.rate, 100 * w.low, 100 * w.high, label.c_str(),
+      percentile(policy_ms, 0.5), percentile(policy_ms, 0.99), percentile(fields_ms, 0.5), wall_s,
+      a.out.c_str());
 }
 
 }  // namespace
@@ -339,6 +348,12 @@ void register_eval_command(CLI::App& app) {
                   "Diagnosis (hang_mug): K steps after the policy's grasp has lifted the mug 5 cm "
                   "the oracle takes the arm and hangs it (-1: never); tells grasp failures from "
                   "carry / hang failures, and how far into the carry the policy's states recover")
+      ->check(CLI::Range(-1, 400))
+      ->capture_default_str();
+  cmd->add_option("--oracle-takeover-at-step", a->oracle_takeover_at_step,
+                  "Diagnosis (hang_mug): the oracle takes the arm at this step of every episode "
+                  "whatever the policy has done (re-grasping the mug where it stands, or carrying "
+                  "on with it in the hand); excludes --oracle-takeover (-1: never)")
       ->check(CLI::Range(-1, 400))
       ->capture_default_str();
   cmd->callback([a] { run_eval(*a); });
