@@ -9,6 +9,9 @@ namespace {
 
 constexpr double kDt = 1.0 / kPolicyHz;
 constexpr double kOpenWidth = 0.03;
+// Grasp point per mode: this fraction of the graspable half length from the body's centre
+// towards the eraser.
+constexpr double kTowardsEraser[InsertPencilOracle::kNumGraspModes] = {0.3, 0.5, 0.65};
 
 Eigen::Vector3d vec(const Vec3& v) {
   return {v[0], v[1], v[2]};
@@ -24,10 +27,9 @@ InsertPencilOracle::InsertPencilOracle(InsertPencilTask& task, int grasp_mode)
     : task_(task), mode_(((grasp_mode % kNumGraspModes) + kNumGraspModes) % kNumGraspModes) {
   const PencilKeyFrames& key = *task_.pencil().pencil;
   const Eigen::Isometry3d pencil0 = task_.pencil_pose();
-  const double towards_eraser[kNumGraspModes] = {0.3, 0.5, 0.65};
   const Eigen::Vector3d axis_m = vec(key.tip_axis);
   const Eigen::Vector3d g_m =
-      vec(key.grasp_centre) - towards_eraser[mode_] * key.grasp_half_length * axis_m;
+      vec(key.grasp_centre) - kTowardsEraser[mode_] * key.grasp_half_length * axis_m;
   Eigen::Vector3d g_w = pencil0 * g_m;
   g_w.z() += 0.008;  // fingertips 9 mm below the TCP: reach just past the pencil's axis
   const Eigen::Vector3d axis_w = pencil0.linear() * axis_m;
@@ -56,6 +58,51 @@ InsertPencilOracle::InsertPencilOracle(InsertPencilTask& task, int grasp_mode)
   pencil_in_tcp_ = grasp_tcp_.inverse() * pencil0;
   motion_.reset(task_.controller().tcp_pose(), task_.robot().gripper_width());
   enter(Phase::kPreGrasp);
+}
+
+int InsertPencilOracle::grasp_mode_in_hand(InsertPencilTask& task) {
+  const PencilKeyFrames& key = *task.pencil().pencil;
+  const Eigen::Vector3d p =
+      task.pencil_pose().inverse() * task.controller().tcp_pose().translation();
+  const double along = (p - vec(key.grasp_centre)).dot(vec(key.tip_axis));
+  int best = 0;
+  for (int m = 1; m < kNumGraspModes; ++m) {
+    if (std::fabs(along + kTowardsEraser[m] * key.grasp_half_length) <
+        std::fabs(along + kTowardsEraser[best] * key.grasp_half_length))
+      best = m;
+  }
+  return best;
+}
+
+void InsertPencilOracle::take_over_holding(double lift_m) {
+  const Eigen::Isometry3d tcp = task_.controller().tcp_pose();
+  const Eigen::Isometry3d pencil = task_.pencil_pose();
+  pencil_in_tcp_ = tcp.inverse() * pencil;
+  const Eigen::Vector3d axis = pencil.linear() * vec(task_.pencil().pencil->tip_axis);
+  const Eigen::Vector3d into = -task_.hole_axis_world();
+  const Eigen::Vector3d level = Eigen::Vector3d(into.x(), into.y(), 0.0).normalized();
+  insert_rotation_ =
+      Eigen::Quaterniond::FromTwoVectors(axis, level).toRotationMatrix() * pencil.linear();
+  motion_.reset(tcp, 0.0);
+  if (lift_m > 0.0) {
+    goal_ = tcp;
+    goal_.translation().z() += lift_m;
+    enter(Phase::kLift);
+  } else {
+    enter(Phase::kAbovePreInsert);
+  }
+}
+
+void InsertPencilOracle::take_over_grasping() {
+  const Eigen::Isometry3d tcp = task_.controller().tcp_pose();
+  motion_.reset(tcp, task_.robot().gripper_width());
+  const Eigen::Vector3d d = tcp.translation() - grasp_tcp_.translation();
+  if (d.head<2>().norm() <= kDescendRadiusM && d.z() >= -0.002 && d.z() <= kDescendHeightM) {
+    motion_.set_gripper(kOpenWidth);
+    enter(Phase::kDescend);
+  } else {
+    enter(Phase::kPreGrasp);
+  }
 }
 
 void InsertPencilOracle::enter(Phase p) {

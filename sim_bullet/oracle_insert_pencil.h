@@ -23,6 +23,22 @@ class InsertPencilOracle {
   static constexpr int kNumGraspModes = 3;
   InsertPencilOracle(InsertPencilTask& task, int grasp_mode);
 
+  // Carry on from the current state with the pencil in the hand (a policy's grasp, for the
+  // oracle takeover): the pencil is measured in the hand, the inserted pose turns its measured
+  // axis onto the hole's (levelled, as the oracle's own flat grasp gives it), and the next
+  // action heads for the pre-insert pose; with lift_m > 0 (gripped, not yet lifted clear) the
+  // hand first rises lift_m. Call before the first next_action.
+  void take_over_holding(double lift_m = 0.0);
+  // Carry on with the pencil not in the hand: the grasp planned on the pencil where it lies
+  // now (this oracle constructed now); straight down onto it from a TCP already above the
+  // grasp point (within kDescendRadiusM, at most kDescendHeightM above), else through the
+  // pre-grasp pose. Call before the first next_action.
+  void take_over_grasping();
+  // The grasp mode whose point along the pencil is nearest to the TCP's now.
+  static int grasp_mode_in_hand(InsertPencilTask& task);
+  static constexpr double kDescendRadiusM = 0.015;
+  static constexpr double kDescendHeightM = 0.10;
+
   Action10 next_action();
   bool finished() const { return phase_ == Phase::kDone; }
   const char* phase_name() const;

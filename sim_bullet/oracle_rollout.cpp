@@ -13,23 +13,10 @@
 #include "sim_bullet/render_jitter.h"
 #include "sim_bullet/task_hang_mug.h"
 #include "sim_bullet/task_insert_pencil.h"
+#include "sim_bullet/task_oracle.h"
 #include "sim_bullet/view_recorder.h"
 
 namespace gendp::sim {
-
-namespace {
-
-// Oracle of either task behind one interface.
-struct AnyOracle {
-  std::unique_ptr<HangMugOracle> hang;
-  std::unique_ptr<InsertPencilOracle> pencil;
-  Action10 next() { return hang ? hang->next_action() : pencil->next_action(); }
-  bool finished() const { return hang ? hang->finished() : pencil->finished(); }
-  double noise_scale() const { return hang ? hang->noise_scale() : pencil->noise_scale(); }
-  const char* phase_name() const { return hang ? hang->phase_name() : pencil->phase_name(); }
-};
-
-}  // namespace
 
 OracleRollout::OracleRollout(const std::string& task_name, const TaskConfig& config,
                              const RolloutOptions& options)
@@ -46,16 +33,10 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
   task.reset(seed);
   RolloutResult result;
   result.instance = task.randomization().instance;
-  AnyOracle oracle;
-  if (name_ == "hang_mug") {
-    result.grasp_mode = static_cast<int>(seed % HangMugOracle::kNumGraspModes);
-    oracle.hang =
-        std::make_unique<HangMugOracle>(static_cast<HangMugTask&>(task), result.grasp_mode);
-  } else {
-    result.grasp_mode = static_cast<int>(seed % InsertPencilOracle::kNumGraspModes);
-    oracle.pencil = std::make_unique<InsertPencilOracle>(static_cast<InsertPencilTask&>(task),
-                                                         result.grasp_mode);
-  }
+  result.grasp_mode = static_cast<int>(
+      seed % static_cast<std::uint64_t>(name_ == "hang_mug" ? HangMugOracle::kNumGraspModes
+                                                            : InsertPencilOracle::kNumGraspModes));
+  TaskOracle oracle = TaskOracle::start(task, result.grasp_mode);
 
   Episode& e = result.episode;
   if (options_.record_images) {

@@ -8,8 +8,8 @@
 #include "core/robot_model.h"
 #include "sim_bullet/arm_controller.h"
 #include "sim_bullet/demo_frame_recorder.h"
-#include "sim_bullet/oracle_hang_mug.h"
 #include "sim_bullet/task_hang_mug.h"  // to_isometry
+#include "sim_bullet/task_oracle.h"
 
 namespace gendp::sim {
 namespace {
@@ -62,7 +62,6 @@ PolicyRollout::PolicyRollout(const std::string& task_name, const TaskConfig& tas
         view, it->intrinsic_matrix(), it->extrinsic_matrix(), it->width, it->height));
     view_index_.push_back(static_cast<int>(it - rig.begin()));
   }
-  takeover_supported_ = task_name == "hang_mug";
   set_oracle_takeover(options_.oracle_takeover);
   set_oracle_takeover_at_step(options_.oracle_takeover_at_step);
   if (options_.video_view >= static_cast<int>(cameras_.cameras().size())) {
@@ -86,11 +85,6 @@ PolicyRollout::PolicyRollout(const std::string& task_name, const TaskConfig& tas
 PolicyRollout::~PolicyRollout() = default;
 
 void PolicyRollout::set_oracle_takeover(int delay_steps) {
-  if (delay_steps >= 0 && !takeover_supported_) {
-    throw InitError(
-        std::string("eval: the oracle takeover is implemented for hang_mug only, not '") +
-        task_->name() + "'");
-  }
   if (delay_steps >= 0 && options_.oracle_takeover_at_step >= 0) {
     throw InitError("eval: a takeover after the lift and one at a fixed step exclude each other");
   }
@@ -98,11 +92,6 @@ void PolicyRollout::set_oracle_takeover(int delay_steps) {
 }
 
 void PolicyRollout::set_oracle_takeover_at_step(int step) {
-  if (step >= 0 && !takeover_supported_) {
-    throw InitError(
-        std::string("eval: the oracle takeover is implemented for hang_mug only, not '") +
-        task_->name() + "'");
-  }
   if (step >= 0 && options_.oracle_takeover >= 0) {
     throw InitError("eval: a takeover after the lift and one at a fixed step exclude each other");
   }
@@ -169,7 +158,7 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
   std::vector<bool> frame_ok(static_cast<std::size_t>(n_obs), false);
   std::vector<const float*> frames(static_cast<std::size_t>(n_obs));
   int stable = 0;
-  std::unique_ptr<HangMugOracle> oracle;
+  TaskOracle oracle;
   DemoFrameRecorder demo_frames;
   const double object_z0 = task.scene().pose(task.objects().front().second).position[2];
   int lift_step = -1;
@@ -177,14 +166,8 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
   // Held but not yet lifted kTakeoverRiseM (a fixed-step takeover during the grasp): the oracle
   // first lifts it to its own lift height (0.12 m).
   auto take_over = [&](int t) {
-    auto& hang = static_cast<HangMugTask&>(task);
-    oracle = std::make_unique<HangMugOracle>(hang, HangMugOracle::grasp_mode_in_hand(hang));
-    if (task.robot().grasp_engaged()) {
-      const double rise = task.scene().pose(task.objects().front().second).position[2] - object_z0;
-      oracle->take_over_holding(lift_step < 0 ? std::max(0.0, 0.12 - rise) : 0.0);
-    } else {
-      oracle->take_over_grasping();
-    }
+    const double rise = task.scene().pose(task.objects().front().second).position[2] - object_z0;
+    oracle = TaskOracle::take_over(task, lift_step < 0 ? std::max(0.0, 0.12 - rise) : 0.0);
     ep.takeover_step = t;
     if (options_.record_takeover) {
       cameras_.begin_recording(ep.demo);
@@ -270,7 +253,7 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
       if (takeover_on && lift_step >= 0 && held && hold[9] > kTakeoverOpenM) take_over(t);
     }
     const bool recording = oracle && options_.record_takeover;
-    if (oracle) hold = oracle->next_action();
+    if (oracle) hold = oracle.next();
     if (recording) {  // this step's frame, rendered above, and the state before the step
       cameras_.append_latest(ep.demo);
       demo_frames.observe(task, ep.demo);
@@ -282,7 +265,7 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
     ep.trace.push_back(trace_row(task));
     stable = ok ? stable + 1 : 0;
     if (options_.stable_success_steps > 0 && stable >= options_.stable_success_steps) break;
-    if (recording && oracle->finished()) break;  // a demonstration ends where the oracle's do
+    if (recording && oracle.finished()) break;  // a demonstration ends where the oracle's do
   }
   ep.steps = task.steps_taken();
   ep.success = task.success();

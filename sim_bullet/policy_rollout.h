@@ -41,18 +41,18 @@ struct PolicyRolloutOptions {
   int video_view = -1;
   // Keep the first frame's field and colour images (semantic-field pictures).
   bool keep_first_field = false;
-  // Hang Mug only: the task's oracle takes the arm for the rest of the episode this many
-  // policy steps after the policy's grasp has lifted the mug kTakeoverRiseM, or earlier at
+  // The task's oracle (sim/task_oracle.h) takes the arm for the rest of the episode this many
+  // policy steps after the policy's grasp has lifted the object kTakeoverRiseM, or earlier at
   // the first step the policy commands the gripper open (> kTakeoverOpenM) while holding it,
-  // i.e. just before it would let go (HangMugOracle::take_over_holding); -1 = never. At 0,
-  // success says whether the policy's grasps can be hung at all; at larger delays, from how
-  // far into the carry the policy's states can still be recovered.
+  // i.e. just before it would let go (take_over_holding: the object measured in the hand);
+  // -1 = never. At 0, success says whether the policy's grasps can be completed at all; at
+  // larger delays, from how far into the carry the policy's states can still be recovered.
   int oracle_takeover = -1;
-  // Hang Mug only, instead of oracle_takeover: the oracle takes the arm at this step of the
-  // episode whatever the policy has done by then: with the mug in the hand as above (first
-  // lifting it clear of the table if it is not yet), otherwise with a fresh grasp of the mug
-  // where it stands (HangMugOracle::take_over_grasping). Recovery data for the approach and
-  // the grasp, which a takeover after the lift never labels. -1 = never.
+  // Instead of oracle_takeover: the oracle takes the arm at this step of the episode whatever
+  // the policy has done by then: with the object in the hand as above (first lifting it clear
+  // of the table if it is not yet), otherwise with a fresh grasp of the object where it lies
+  // (take_over_grasping). Recovery data for the approach and the grasp, which a takeover
+  // after the lift never labels. -1 = never.
   int oracle_takeover_at_step = -1;
   // With a takeover, record the frames from it on as a demonstration (PolicyEpisode::demo,
   // the authors' layout, the oracle's commands as the actions), ending where the oracle is
@@ -108,11 +108,11 @@ class PolicyRollout {
   PolicyEpisode run(std::uint64_t seed);
   // Videos on (the options' video_view) or off for the next runs.
   void record_video(bool on) { video_on_ = on; }
-  // The takeover delay of the next runs (PolicyRolloutOptions::oracle_takeover); InitError for
-  // a delay >= 0 on a task without a takeover.
+  // The takeover delay of the next runs (PolicyRolloutOptions::oracle_takeover); InitError
+  // while the other kind of takeover is on (they exclude each other).
   void set_oracle_takeover(int delay_steps);
   // The takeover step of the next runs (PolicyRolloutOptions::oracle_takeover_at_step); the
-  // same InitErrors, and for both kinds of takeover at once.
+  // same InitError.
   void set_oracle_takeover_at_step(int step);
   Task& task() { return *task_; }
   const ObservationPipeline& pipeline() const { return *pipeline_; }
@@ -141,7 +141,6 @@ class PolicyRollout {
   std::vector<std::vector<float>> fields_;  // n_obs_steps frames, oldest first
   std::vector<double> q_;
   bool video_on_ = true;
-  bool takeover_supported_ = false;  // the task has an oracle that can take over (Hang Mug)
 };
 
 }  // namespace gendp::sim

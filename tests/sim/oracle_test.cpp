@@ -172,6 +172,46 @@ TEST(Oracle, HangMugTakeOverGraspingGraspsAndHangs) {
   }
 }
 
+// Insert Pencil's takeovers: with the pencil lifted in the hand (the mode read off where the
+// TCP holds it), and before the grasp with the pencil moved off where the first oracle planned.
+TEST(Oracle, InsertPencilTakeOverHoldingAndGrasping) {
+  TaskConfig cfg;
+  InsertPencilTask task(cfg);
+  for (const std::uint64_t seed : {100ull, 101ull, 102ull}) {
+    for (const bool holding : {true, false}) {
+      task.reset(seed);
+      const double z0 = task.pencil_pose().translation().z();
+      const int mode = static_cast<int>(seed % InsertPencilOracle::kNumGraspModes);
+      InsertPencilOracle first(task, mode);
+      if (holding) {
+        while (!task.done() && !(task.robot().grasp_engaged() &&
+                                 task.pencil_pose().translation().z() > z0 + 0.05)) {
+          task.step(first.next_action());
+        }
+        ASSERT_TRUE(task.robot().grasp_engaged()) << "seed " << seed;
+        EXPECT_EQ(InsertPencilOracle::grasp_mode_in_hand(task), mode) << "seed " << seed;
+      } else {
+        for (int i = 0; i < 4; ++i) task.step(first.next_action());
+        Eigen::Isometry3d moved = task.pencil_pose();
+        moved.translation() += Eigen::Vector3d(-0.02, 0.02, 0.0);
+        moved.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) * moved.linear();
+        task.scene().set_pose(task.pencil_id(), to_body_pose(moved));
+      }
+      InsertPencilOracle second(task, InsertPencilOracle::grasp_mode_in_hand(task));
+      if (holding) {
+        second.take_over_holding();
+        EXPECT_STREQ(second.phase_name(), "above_pre_insert");
+      } else {
+        second.take_over_grasping();
+        EXPECT_STREQ(second.phase_name(), "pre_grasp");
+      }
+      while (!task.done() && !second.finished()) task.step(second.next_action());
+      EXPECT_TRUE(second.finished()) << "seed " << seed << " holding " << holding;
+      EXPECT_TRUE(task.success()) << "seed " << seed << " holding " << holding;
+    }
+  }
+}
+
 // Without a grasp (gripper kept open) the oracle's motions must not accidentally "succeed":
 // the success test is not trivially true.
 TEST(Oracle, HangMugFailsWhenTheGripperNeverCloses) {

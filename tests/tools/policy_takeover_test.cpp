@@ -1,5 +1,5 @@
 // The oracle takeover of sim::PolicyRollout (eval --oracle-takeover, collect --takeover-policy)
-// with the committed Hang Mug policy driving until the takeover: the recorded demonstration is
+// with the committed policies driving until the takeover: the recorded demonstration is
 // the episode from the takeover on, in the authors' layout, continuous with what the policy
 // did before it, and a file that reads back the same.
 #include <gtest/gtest.h>
@@ -113,21 +113,20 @@ TEST(PolicyTakeover, AtAStepBeforeTheGraspTheOracleGraspsAfresh) {
   EXPECT_THROW(r.rollout->set_oracle_takeover_at_step(5), InitError);
 }
 
-TEST(PolicyTakeover, OnlyHangMugHasOne) {
+// Insert Pencil's takeover after the lift: the recorded episode starts with the pencil in the
+// hand and the oracle inserts it.
+TEST(PolicyTakeover, InsertPencilHasOneToo) {
   sim::PolicyRolloutOptions opt;
   opt.oracle_takeover = 0;
-  try {
-    Rollout r("insert_pencil", opt);
-    ADD_FAILURE() << "no error";
-  } catch (const InitError& e) {
-    EXPECT_NE(std::string(e.what()).find("insert_pencil"), std::string::npos) << e.what();
-  }
-  opt.oracle_takeover = -1;  // built without one, then asked for one
+  opt.record_takeover = true;
   Rollout r("insert_pencil", opt);
-  EXPECT_THROW(r.rollout->set_oracle_takeover(0), InitError);
-  r.rollout->set_oracle_takeover(-1);  // off stays allowed
-  EXPECT_THROW(r.rollout->set_oracle_takeover_at_step(0), InitError);
-  r.rollout->set_oracle_takeover_at_step(-1);
+  const sim::PolicyEpisode ep = r.rollout->run(300001);
+  ASSERT_GE(ep.takeover_step, 1) << "the policy never lifted the pencil on this seed";
+  ep.demo.validate("takeover demo");
+  EXPECT_EQ(ep.demo.frames, ep.steps - ep.takeover_step);
+  const auto& before = ep.trace[static_cast<std::size_t>(ep.takeover_step - 1)];
+  EXPECT_GT(before[6], ep.trace.front()[6] + sim::kTakeoverRiseM);
+  EXPECT_TRUE(ep.success);
 }
 
 }  // namespace

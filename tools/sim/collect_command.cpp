@@ -14,17 +14,17 @@
 // or not, as DIR/traces/episode_<seed>.csv (the columns of gendp eval's traces, so an oracle run
 // and a policy run on the same seed compare).
 //
-// --takeover-policy FILE records DAgger-style recovery demonstrations instead (Hang Mug): the
-// policy drives the arm from the start, and d steps after its grasp has lifted the mug the
+// --takeover-policy FILE records DAgger-style recovery demonstrations instead: the
+// policy drives the arm from the start, and d steps after its grasp has lifted the object the
 // oracle takes over (sim::PolicyRollout's oracle_takeover; d drawn per seed from 0 .. D by a
 // hash of the seed). What is written is the episode from the takeover on, the oracle's
 // commands as the actions, when the oracle then succeeds: demonstrations that start from the
 // states the policy reaches rather than the oracle's own. Runs without a takeover (the policy
-// never lifted the mug, or let it go before d) are counted and not written.
+// never lifted the object, or let it go before d) are counted and not written.
 // --takeover-at-step A:B instead has the oracle take over at an episode step drawn per seed from
-// A .. B (oracle_takeover_at_step) whatever the policy is doing: while it reaches for the mug
+// A .. B (oracle_takeover_at_step) whatever the policy is doing: while it reaches for the object
 // or grasps it, the oracle grasps it afresh, so the approach and the grasp get recovery labels
-// too; with the mug already in the hand it carries on as above.
+// too; with the object already in the hand it carries on as above.
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
@@ -251,17 +251,18 @@ void register_collect_command(CLI::App& app) {
                   "AR(1) coefficient of that offset per 10 Hz step, in [0, 1)")
       ->check(CLI::Range(0.0, 0.999999));
   cmd->add_option("--takeover-policy", args->takeover_policy,
-                  "DAgger-style recovery demonstrations (hang_mug): this policy file drives the "
+                  "DAgger-style recovery demonstrations: this policy file drives the "
                   "arm, the oracle takes over a drawn delay after the policy's grasp lifted the "
-                  "mug, and the episode from the takeover on is written if the oracle succeeds");
+                  "object, and the episode from the takeover on is written if the oracle succeeds");
   auto* delay = cmd->add_option("--takeover-delay-max", args->takeover_delay_max,
                                 "with --takeover-policy: the largest delay (policy steps after "
                                 "the lift); each seed draws one from 0 to it")
                     ->capture_default_str();
-  cmd->add_option("--takeover-at-step", args->takeover_at_step,
-                  "with --takeover-policy, instead of the delay after the lift: A:B, the oracle "
-                  "takes over at an episode step each seed draws from A to B, re-grasping the mug "
-                  "if the policy does not hold it (recovery labels for the approach and grasp)")
+  cmd->add_option(
+         "--takeover-at-step", args->takeover_at_step,
+         "with --takeover-policy, instead of the delay after the lift: A:B, the oracle "
+         "takes over at an episode step each seed draws from A to B, re-grasping the object "
+         "if the policy does not hold it (recovery labels for the approach and grasp)")
       ->excludes(delay);
   cmd->add_option("--threads", args->threads,
                   "with --takeover-policy: policy threads (default: the policy config's)");

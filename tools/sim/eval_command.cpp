@@ -345,14 +345,14 @@ void register_eval_command(CLI::App& app) {
                   "and judge the final state, as spec §7)")
       ->capture_default_str();
   cmd->add_option("--oracle-takeover", a->oracle_takeover,
-                  "Diagnosis (hang_mug): K steps after the policy's grasp has lifted the mug 5 cm "
+                  "Diagnosis: K steps after the policy's grasp has lifted the object 5 cm "
                   "the oracle takes the arm and hangs it (-1: never); tells grasp failures from "
                   "carry / hang failures, and how far into the carry the policy's states recover")
       ->check(CLI::Range(-1, 400))
       ->capture_default_str();
   cmd->add_option("--oracle-takeover-at-step", a->oracle_takeover_at_step,
-                  "Diagnosis (hang_mug): the oracle takes the arm at this step of every episode "
-                  "whatever the policy has done (re-grasping the mug where it stands, or carrying "
+                  "Diagnosis: the oracle takes the arm at this step of every episode "
+                  "whatever the policy has done (re-grasping the object where it lies, or carrying "
                   "on with it in the hand); excludes --oracle-takeover (-1: never)")
       ->check(CLI::Range(-1, 400))
       ->capture_default_str();
