@@ -29,12 +29,10 @@ class HangMugOracle {
   void take_over_holding(double lift_m = 0.0);
   // Carry on from the current state with the mug not in the hand (a policy reaching for it or
   // fumbling the grasp): the oracle constructed now has planned its grasp on the mug where it
-  // stands now; from a TCP already above that grasp point (within kDescendRadiusM horizontally,
-  // at most kDescendHeightM above it) the hand opens and descends straight onto it, from
-  // anywhere else it goes through the pre-grasp pose above. Call before the first next_action.
+  // stands now; from a TCP already above that grasp point (above_grasp, oracle_motion.h) the
+  // hand opens and descends straight onto it, from anywhere else it goes through the pre-grasp
+  // pose above. Call before the first next_action.
   void take_over_grasping();
-  static constexpr double kDescendRadiusM = 0.015;
-  static constexpr double kDescendHeightM = 0.10;
   // The grasp mode whose rim point (the angle around the rim) is nearest to where the TCP
   // holds the mug now: the hang point a takeover pairs with the policy's grasp, as the
   // demonstrations pair them.

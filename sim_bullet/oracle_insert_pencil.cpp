@@ -96,8 +96,7 @@ void InsertPencilOracle::take_over_holding(double lift_m) {
 void InsertPencilOracle::take_over_grasping() {
   const Eigen::Isometry3d tcp = task_.controller().tcp_pose();
   motion_.reset(tcp, task_.robot().gripper_width());
-  const Eigen::Vector3d d = tcp.translation() - grasp_tcp_.translation();
-  if (d.head<2>().norm() <= kDescendRadiusM && d.z() >= -0.002 && d.z() <= kDescendHeightM) {
+  if (above_grasp(tcp, grasp_tcp_)) {
     motion_.set_gripper(kOpenWidth);
     enter(Phase::kDescend);
   } else {

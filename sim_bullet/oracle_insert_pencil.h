@@ -31,13 +31,11 @@ class InsertPencilOracle {
   void take_over_holding(double lift_m = 0.0);
   // Carry on with the pencil not in the hand: the grasp planned on the pencil where it lies
   // now (this oracle constructed now); straight down onto it from a TCP already above the
-  // grasp point (within kDescendRadiusM, at most kDescendHeightM above), else through the
-  // pre-grasp pose. Call before the first next_action.
+  // grasp point (above_grasp, oracle_motion.h), else through the pre-grasp pose. Call before the
+  // first next_action.
   void take_over_grasping();
   // The grasp mode whose point along the pencil is nearest to the TCP's now.
   static int grasp_mode_in_hand(InsertPencilTask& task);
-  static constexpr double kDescendRadiusM = 0.015;
-  static constexpr double kDescendHeightM = 0.10;
 
   Action10 next_action();
   bool finished() const { return phase_ == Phase::kDone; }

@@ -45,4 +45,9 @@ double wrap_angle(double a) {
   return a - 3.14159265358979323846;
 }
 
+bool above_grasp(const Eigen::Isometry3d& tcp, const Eigen::Isometry3d& grasp) {
+  const Eigen::Vector3d d = tcp.translation() - grasp.translation();
+  return d.head<2>().norm() <= kDescendRadiusM && d.z() >= -0.002 && d.z() <= kDescendHeightM;
+}
+
 }  // namespace gendp::sim

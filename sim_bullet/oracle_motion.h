@@ -34,4 +34,11 @@ Eigen::Matrix3d top_down_rotation(const Eigen::Vector3d& closing);
 double tcp_yaw(const Eigen::Matrix3d& r);
 double wrap_angle(double a);  // to (-pi, pi]
 
+// A takeover before the grasp (the oracles' take_over_grasping) descends straight onto the
+// planned grasp from a TCP this close above it (horizontally within kDescendRadiusM, at most
+// kDescendHeightM higher); from anywhere else it goes through the pre-grasp pose.
+inline constexpr double kDescendRadiusM = 0.015;
+inline constexpr double kDescendHeightM = 0.10;
+bool above_grasp(const Eigen::Isometry3d& tcp, const Eigen::Isometry3d& grasp);
+
 }  // namespace gendp::sim

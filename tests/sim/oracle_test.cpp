@@ -172,6 +172,21 @@ TEST(Oracle, HangMugTakeOverGraspingGraspsAndHangs) {
   }
 }
 
+TEST(Oracle, AboveGraspIsTheCylinderAboveTheGraspPoint) {
+  Eigen::Isometry3d grasp = Eigen::Isometry3d::Identity();
+  grasp.translation() = Eigen::Vector3d(0.3, -0.1, 0.05);
+  auto at = [&](double dx, double dy, double dz) {
+    Eigen::Isometry3d t = grasp;
+    t.translation() += Eigen::Vector3d(dx, dy, dz);
+    return above_grasp(t, grasp);
+  };
+  EXPECT_TRUE(at(0, 0, 0));
+  EXPECT_TRUE(at(0.01, -0.01, 0.09));
+  EXPECT_FALSE(at(0.012, 0.012, 0.05));  // 17 mm to the side
+  EXPECT_FALSE(at(0, 0, 0.11));          // higher than a descent
+  EXPECT_FALSE(at(0, 0, -0.01));         // below the grasp
+}
+
 // Insert Pencil's takeovers: with the pencil lifted in the hand (the mode read off where the
 // TCP holds it), and before the grasp with the pencil moved off where the first oracle planned.
 TEST(Oracle, InsertPencilTakeOverHoldingAndGrasping) {
