@@ -49,6 +49,14 @@ void run_train(const TrainOptions& o) {
                     "' already has checkpoints; pass --resume to continue "
                     "or choose another --out");
   }
+  // Before the field precompute (minutes on a large dataset), not after it.
+  const std::string latest = o.resume || o.export_checkpoint
+                                 ? train::PolicyTrainer::latest_checkpoint(ckpt_dir.string())
+                                 : std::string();
+  if ((o.resume || o.export_checkpoint) && latest.empty()) {
+    throw InitError(std::string("train ") + (o.resume ? "--resume" : "--export-checkpoint") +
+                    ": no checkpoint in '" + ckpt_dir.string() + "'");
+  }
   if (!o.export_checkpoint) {  // (an export leaves the run's record alone)
     std::ofstream cfg(fs::path(o.out) / "config.yaml");
     cfg << task.resolved_yaml;
@@ -103,11 +111,6 @@ void run_train(const TrainOptions& o) {
   }
   std::int64_t start = 0;
   if (o.resume || o.export_checkpoint) {
-    const std::string latest = train::PolicyTrainer::latest_checkpoint(ckpt_dir.string());
-    if (latest.empty()) {
-      throw InitError(std::string("train ") + (o.resume ? "--resume" : "--export-checkpoint") +
-                      ": no checkpoint in '" + ckpt_dir.string() + "'");
-    }
     trainer.load_checkpoint(latest);
     start = trainer.step();
     std::fprintf(stderr, "%s %s (step %lld)\n", o.resume ? "resumed from" : "loaded",
