@@ -130,25 +130,14 @@ int HangMugOracle::grasp_mode_in_hand(HangMugTask& task) {
 void HangMugOracle::take_over_holding(double lift_m) {
   const Eigen::Isometry3d tcp = task_.controller().tcp_pose();
   mug_in_tcp_ = tcp.inverse() * task_.mug_pose();
-  motion_.reset(tcp, 0.0);
-  if (lift_m > 0.0) {
-    goal_ = tcp;
-    goal_.translation().z() += lift_m;
-    enter(Phase::kLift);
-  } else {
-    enter(Phase::kAbovePreHang);
-  }
+  enter(start_holding_takeover(motion_, tcp, lift_m, goal_) ? Phase::kLift : Phase::kAbovePreHang);
 }
 
 void HangMugOracle::take_over_grasping() {
   const Eigen::Isometry3d tcp = task_.controller().tcp_pose();
-  motion_.reset(tcp, task_.robot().gripper_width());
-  if (above_grasp(tcp, grasp_tcp_)) {
-    motion_.set_gripper(kOpenWidth);
-    enter(Phase::kDescend);
-  } else {
-    enter(Phase::kPreGrasp);
-  }
+  enter(start_grasping_takeover(motion_, tcp, task_.robot().gripper_width(), grasp_tcp_, kOpenWidth)
+            ? Phase::kDescend
+            : Phase::kPreGrasp);
 }
 
 void HangMugOracle::start_tilt() {

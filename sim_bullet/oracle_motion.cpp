@@ -50,4 +50,21 @@ bool above_grasp(const Eigen::Isometry3d& tcp, const Eigen::Isometry3d& grasp) {
   return d.head<2>().norm() <= kDescendRadiusM && d.z() >= -0.002 && d.z() <= kDescendHeightM;
 }
 
+bool start_holding_takeover(MotionGenerator& m, const Eigen::Isometry3d& tcp, double lift_m,
+                            Eigen::Isometry3d& goal) {
+  m.reset(tcp, 0.0);
+  if (!(lift_m > 0.0)) return false;
+  goal = tcp;
+  goal.translation().z() += lift_m;
+  return true;
+}
+
+bool start_grasping_takeover(MotionGenerator& m, const Eigen::Isometry3d& tcp, double width,
+                             const Eigen::Isometry3d& grasp, double open_width) {
+  m.reset(tcp, width);
+  if (!above_grasp(tcp, grasp)) return false;
+  m.set_gripper(open_width);
+  return true;
+}
+
 }  // namespace gendp::sim

@@ -40,5 +40,13 @@ double wrap_angle(double a);  // to (-pi, pi]
 inline constexpr double kDescendRadiusM = 0.015;
 inline constexpr double kDescendHeightM = 0.10;
 bool above_grasp(const Eigen::Isometry3d& tcp, const Eigen::Isometry3d& grasp);
+// The first command of an oracle taking over (take_over_holding / take_over_grasping), the
+// motion reset to the TCP now. Holding: fingers closing; true, with `goal` the TCP lifted
+// lift_m, when the hand is to rise first (lift_m > 0). Grasping: the fingers where they are;
+// true, with the fingers opened to open_width, when it descends straight onto `grasp`.
+bool start_holding_takeover(MotionGenerator& m, const Eigen::Isometry3d& tcp, double lift_m,
+                            Eigen::Isometry3d& goal);
+bool start_grasping_takeover(MotionGenerator& m, const Eigen::Isometry3d& tcp, double width,
+                             const Eigen::Isometry3d& grasp, double open_width);
 
 }  // namespace gendp::sim
