@@ -12,8 +12,8 @@ its start within 10 steps. Height: TCP minus the object's centre the step before
 (the Panda's fingertips end 9 mm below the TCP). Stopped: the TCP moved under 3 mm in z over
 the closing step. Across: at the first close, if the object still lies within 3 mm of its start
 (eval folders only: eval.json gives its start yaw, the pencil's body x), the TCP's horizontal
-distance from the object's centre across that axis. The traces have no object orientation, so a
-miss across the pencil is not told apart from one beside it.
+distance from the object's centre across that axis (the traces hold no per-step orientation, so
+a first close on a pencil already pushed about is left out).
 """
 import csv
 import glob
@@ -66,6 +66,10 @@ def episodes(d):
             yield int(p.rsplit("_", 1)[1].split(".")[0]), None, None, p
 
 
+def height_class(h):
+    return " above 10.5 mm" if h > HIGH_M else " at or below 10.5 mm"
+
+
 def mm(v):
     return "%.1f" % (1000 * statistics.median(v)) if v else "-"
 
@@ -86,15 +90,14 @@ def main(argv):
             if cs and yaw is not None and cs[0][5] is not None:
                 # the pencil lies along its body x, turned by its yaw
                 (dx, dy), c = cs[0][5], cs[0]
-                k = "missed" if c[2] else "caught"
-                k += " above 10.5 mm" if c[1] > HIGH_M else " at or below 10.5 mm"
+                k = ("missed" if c[2] else "caught") + height_class(c[1])
                 across.setdefault(k, []).append(abs(-dx * math.sin(yaw) + dy * math.cos(yaw)))
             per_ep[("success" if success else "failure") if success is not None else "run",
                    len(cs)] += 1
             for _, h, missed, lifted, stopped, _ in cs:
                 k = "missed" if missed else ("caught, lifted" if lifted else "caught, not lifted")
                 if missed:
-                    k += " above 10.5 mm" if h > HIGH_M else " at or below 10.5 mm"
+                    k += height_class(h)
                 kinds[k] += 1
                 stops[k] += stopped
                 heights.setdefault(k, []).append(h)
