@@ -67,6 +67,7 @@ const char* kViewSuffixes[] = {"_color", "_depth", "_intrinsic", "_extrinsic"};
 // flipped byte in a chunk-index entry can make a chunk read back as fill zeros without an
 // error. Files from other writers carry no hash and are read without this check.
 constexpr const char* kHashAttr = "gendp_content_hash";
+constexpr const char* kProvenanceAttr = "gendp_provenance";
 
 std::uint64_t content_hash(const void* data, std::size_t bytes) {
   const auto* p = static_cast<const unsigned char*>(data);
@@ -185,6 +186,17 @@ void write_file(const std::string& path, const std::string& tmp, const Episode& 
   if (!attr.ok() || H5Awrite(attr.get(), btype.get(), &sim) < 0)
     fail(path, "sim", "cannot write the attribute");
   attr.reset();
+  if (!e.provenance.empty()) {
+    Handle stype(H5Tcopy(H5T_C_S1), H5Tclose);
+    if (!stype.ok() || H5Tset_size(stype.get(), e.provenance.size()) < 0 ||
+        H5Tset_strpad(stype.get(), H5T_STR_NULLPAD) < 0)
+      fail(path, kProvenanceAttr, "cannot make the string type");
+    Handle pattr(H5Acreate2(file.get(), kProvenanceAttr, stype.get(), scalar.get(), H5P_DEFAULT,
+                            H5P_DEFAULT),
+                 H5Aclose);
+    if (!pattr.ok() || H5Awrite(pattr.get(), stype.get(), e.provenance.data()) < 0)
+      fail(path, kProvenanceAttr, "cannot write the attribute");
+  }
   if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) fail(path, "", "flush failed (disk full?)");
   if (H5Fclose(file.release()) < 0) fail(path, "", "close failed (disk full?)");
 }
@@ -333,6 +345,30 @@ bool read_sim(const std::string& path, hid_t file) {
   return v == 1;
 }
 
+// The optional root string attribute kProvenanceAttr; empty when absent.
+std::string read_provenance(const std::string& path, hid_t file) {
+  if (H5Aexists(file, kProvenanceAttr) <= 0) return {};
+  Handle attr(H5Aopen(file, kProvenanceAttr, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok()) fail(path, kProvenanceAttr, "unreadable attribute");
+  Handle type(H5Aget_type(attr.get()), H5Tclose);
+  Handle space(H5Aget_space(attr.get()), H5Sclose);
+  if (!type.ok() || !space.ok() || H5Sget_simple_extent_npoints(space.get()) != 1)
+    fail(path, kProvenanceAttr, "must be one string");
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0)
+    fail(path, kProvenanceAttr, "must be a fixed-length string");
+  const std::size_t n = H5Tget_size(type.get());
+  if (n == 0 || n > kMaxProvenanceBytes)
+    fail(path, kProvenanceAttr,
+         "has " + std::to_string(n) + " bytes, at most " + std::to_string(kMaxProvenanceBytes));
+  Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+  if (!mem.ok() || H5Tset_size(mem.get(), n) < 0 || H5Tset_strpad(mem.get(), H5T_STR_NULLPAD) < 0)
+    fail(path, kProvenanceAttr, "cannot make the string type");
+  std::string out(n, '\0');
+  if (H5Aread(attr.get(), mem.get(), out.data()) < 0) fail(path, kProvenanceAttr, "read failed");
+  out.resize(out.find('\0') == std::string::npos ? n : out.find('\0'));
+  return out;
+}
+
 }  // namespace
 
 void Episode::validate(const std::string& what) const {
@@ -348,6 +384,11 @@ void Episode::validate(const std::string& what) const {
     if (d < 1) throw InitError(what + ": every *_dim must be >= 1");
   if (views.empty()) throw InitError(what + ": an episode needs at least one view");
   const std::size_t T = static_cast<std::size_t>(frames);
+  if (provenance.size() > kMaxProvenanceBytes)
+    throw InitError(what + ": provenance has " + std::to_string(provenance.size()) +
+                    " bytes, at most " + std::to_string(kMaxProvenanceBytes));
+  if (provenance.find('\0') != std::string::npos)
+    throw InitError(what + ": provenance contains a NUL byte");
   need("cartesian_action", cartesian_action.size(), T * 7 * arms);
   need("joint_action", joint_action.size(), T * joint_action_dim);
   need("observations/joint_pos", joint_pos.size(), T * joint_pos_dim);
@@ -421,6 +462,19 @@ void write_episode(const std::string& path, const Episode& episode, int gzip_lev
     std::filesystem::remove(tmp, ec);
     fail(path, "", "cannot rename the finished temporary file into place");
   }
+}
+
+std::string read_episode_provenance(const std::string& path) {
+  quiet_hdf5();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "", "no such file");
+  if (H5Fis_hdf5(path.c_str()) <= 0) fail(path, "", "not an HDF5 file (truncated or corrupt?)");
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!fapl.ok() || H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG) < 0)
+    fail(path, "", "cannot set up file access");
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
+  if (!file.ok()) fail(path, "", "cannot open as HDF5 (truncated or corrupt?)");
+  return read_provenance(path, file.get());
 }
 
 Episode read_episode(const std::string& path, const std::vector<std::string>& required_views) {
@@ -531,6 +585,7 @@ Episode read_episode(const std::string& path, const std::vector<std::string>& re
   e.height = static_cast<int>(H);
   e.width = static_cast<int>(W);
   e.sim = read_sim(path, f);
+  e.provenance = read_provenance(path, f);
   e.validate(path);
   return e;
 }

@@ -20,6 +20,11 @@
 // readers ignore them, the `twin-parts` backbone needs them to recompute features):
 //   observations/images/<view>_part_label      (T, H, W)    uint16
 //   observations/images/<view>_instance_label  (T, H, W)    uint16
+// gendp's writers add a root attribute `gendp_provenance` (one fixed-length ASCII string, at
+// most kMaxProvenanceBytes): how the episode was made (for the twin's demonstrations the
+// collect arguments, the seed, the twin's and the oracles' revisions), so that demonstrations
+// from different twins or oracles are told apart after they are mixed into one folder. Optional
+// on reading (empty when absent); present, it must be such a string.
 // Each dataset also carries a uint64 attribute `gendp_content_hash` (a hash of its values)
 // that the reader checks when present; other readers ignore it. The file uses the HDF5 1.8+
 // format (checksummed metadata), readable by h5py.
@@ -32,6 +37,7 @@
 // or shape, mismatched lengths, a view without one of its four datasets, a view listed in
 // `required_views` that is absent, a truncated or corrupt file, a checksum failure).
 // Numeric datasets stored as float32 are accepted and widened (files from other writers).
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -55,6 +61,7 @@ struct Episode {
   int joint_action_dim = 0, joint_pos_dim = 0, full_joint_pos_dim = 0, joint_vel_dim = 0,
       ee_vel_dim = 0;
   bool sim = true;
+  std::string provenance;  // `gendp_provenance`; empty: not recorded (then not written)
   std::vector<double> cartesian_action;          // T * 7 * arms
   std::vector<double> joint_action;              // T * joint_action_dim
   std::vector<double> joint_pos;                 // T * joint_pos_dim
@@ -70,6 +77,8 @@ struct Episode {
   const EpisodeView* view(const std::string& name) const;
 };
 
+inline constexpr std::size_t kMaxProvenanceBytes = 4096;
+
 // "<dir>/episode_<k>.hdf5".
 std::string episode_path(const std::string& dir, std::int64_t k);
 
@@ -80,6 +89,10 @@ std::vector<std::string> list_episode_files(const std::string& dir);
 // Writes atomically (see above). Throws InitError if the episode is inconsistent, or the
 // folder is missing / not writable, naming the path.
 void write_episode(const std::string& path, const Episode& episode, int gzip_level = 4);
+
+// Only the root attribute `gendp_provenance` of an episode file (empty when absent), checked as
+// read_episode checks it; InitError naming the file if it is not a readable HDF5 file.
+std::string read_episode_provenance(const std::string& path);
 
 // Reads and validates (see above). required_views: views that must be present (empty = any).
 Episode read_episode(const std::string& path, const std::vector<std::string>& required_views = {});

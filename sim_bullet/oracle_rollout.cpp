@@ -3,11 +3,13 @@
 #include "sim_bullet/object_catalog.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/init_error.h"
 #include "core/mesh_file.h"
 #include "core/robot_model.h"
 #include "sim_bullet/demo_frame_recorder.h"
+#include "sim_bullet/demo_provenance.h"
 #include "sim_bullet/oracle_hang_mug.h"
 #include "sim_bullet/oracle_insert_pencil.h"
 #include "sim_bullet/render_jitter.h"
@@ -68,6 +70,14 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
   for (double d : result.noise_offset_m) noise_sq += d * d;
   if (e.frames > 0) result.noise_rms_m = std::sqrt(noise_sq / e.frames);
   result.success = task.success();
+  std::string how = "oracle grasp mode " + std::to_string(result.grasp_mode);
+  if (options_.action_noise.enabled()) {
+    char noise_text[96];
+    std::snprintf(noise_text, sizeof noise_text, "; DART action noise sd %.4f m, correlation %.3f",
+                  options_.action_noise.position_sigma_m, options_.action_noise.correlation);
+    how += noise_text;
+  }
+  e.provenance = demo_provenance(name_, task.config(), seed, how);
   if (options_.record_images && cameras_.recorded_frames() != e.frames) {
     throw InitError("sim::OracleRollout: recorded frames differ from steps");
   }

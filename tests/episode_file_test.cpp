@@ -41,6 +41,8 @@ Episode make_episode(int frames, int arms, int views) {
   e.joint_vel_dim = 7 * arms;
   e.ee_vel_dim = 6 * arms;
   e.sim = true;
+  // Written by every test file, so the truncation and byte-flip tests cover the attribute too.
+  e.provenance = "gendp collect --task test; seed " + std::to_string(frames * 10 + arms);
   int seed = 0;
   auto fill = [&](std::vector<double>& v, std::size_t n) {
     ++seed;
@@ -81,6 +83,7 @@ void expect_same(const Episode& a, const Episode& b) {
   EXPECT_EQ(a.width, b.width);
   EXPECT_EQ(a.arms, b.arms);
   EXPECT_EQ(a.sim, b.sim);
+  EXPECT_EQ(a.provenance, b.provenance);
   EXPECT_EQ(a.joint_action_dim, b.joint_action_dim);
   EXPECT_EQ(a.ee_vel_dim, b.ee_vel_dim);
   EXPECT_EQ(a.cartesian_action, b.cartesian_action);
@@ -148,6 +151,33 @@ TEST(EpisodeFile, SimulatedLabelsRoundTripAndAreOptional) {
   EXPECT_TRUE(back.view("right_bottom_view")->part_labels.empty());  // absent = empty
   e.views[0].part_labels.pop_back();
   EXPECT_THROW(write_episode(episode_path(dir.path.string(), 2), e), InitError);
+}
+
+// gendp_provenance: written when set, absent (read as empty) otherwise; a malformed one or one
+// the writer cannot store is an error naming it.
+TEST(EpisodeFile, ProvenanceRoundTripsAndIsOptional) {
+  TempDir dir;
+  Episode e = make_episode(2, 1, 1);
+  e.provenance = "gendp collect --task insert_pencil --split train; seed 7; twin revision 2";
+  const std::string with = episode_path(dir.path.string(), 1);
+  write_episode(with, e);
+  EXPECT_EQ(read_episode(with).provenance, e.provenance);
+  EXPECT_EQ(read_episode_provenance(with), e.provenance);
+
+  e.provenance.clear();
+  const std::string without = episode_path(dir.path.string(), 2);
+  write_episode(without, e);
+  const hid_t f = H5Fopen(without.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  EXPECT_EQ(H5Aexists(f, "gendp_provenance"), 0);
+  H5Fclose(f);
+  EXPECT_EQ(read_episode(without).provenance, "");
+  EXPECT_EQ(read_episode_provenance(without), "");
+
+  e.provenance = std::string(kMaxProvenanceBytes + 1, 'x');
+  EXPECT_THROW(write_episode(episode_path(dir.path.string(), 3), e), InitError);
+  e.provenance = std::string("a\0b", 3);
+  EXPECT_THROW(write_episode(episode_path(dir.path.string(), 4), e), InitError);
 }
 
 TEST(EpisodeFile, LayoutIsTheAuthorsOneFramePerChunkGzip) {
@@ -300,6 +330,25 @@ TEST(EpisodeFile, ReaderNamesTheFileAndTheKeyAtFault) {
   p = fresh(7);
   edit(p, [](hid_t f) { H5Adelete(f, "sim"); });
   expect(error_of(p), p, "sim: missing attribute");
+
+  p = fresh(9);
+  edit(p, [](hid_t f) {
+    H5Adelete(f, "gendp_provenance");
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t a =
+        H5Acreate2(f, "gendp_provenance", H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT);
+    const std::int32_t v = 2;
+    H5Awrite(a, H5T_NATIVE_INT32, &v);
+    H5Aclose(a);
+    H5Sclose(space);
+  });
+  expect(error_of(p), p, "gendp_provenance: must be a fixed-length string");
+  try {
+    read_episode_provenance(p);
+    ADD_FAILURE() << "read_episode_provenance accepted an integer attribute";
+  } catch (const InitError& e) {
+    expect(e.what(), p, "gendp_provenance: must be a fixed-length string");
+  }
 
   p = fresh(8);
   edit(p, [](hid_t f) {

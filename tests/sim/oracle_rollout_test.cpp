@@ -10,6 +10,7 @@
 
 #include "core/init_error.h"
 #include "platform/episode_file.h"
+#include "sim_bullet/twin_revision.h"
 
 namespace gendp::sim {
 namespace {
@@ -73,6 +74,13 @@ TEST(OracleRollout, SuccessfulEpisodeRoundTripsThroughTheEpisodeFile) {
   write_episode(path, r.episode);
   const Episode back = read_episode(path);
   EXPECT_TRUE(same_episode(r.episode, back));
+  // How it was made travels with the file (gendp_provenance), revisions included.
+  EXPECT_EQ(back.provenance, r.episode.provenance);
+  EXPECT_EQ(back.provenance,
+            "twin demonstration: task insert_pencil, split train, fixture train, seed 2; oracle "
+            "grasp mode 2; twin revision " +
+                std::to_string(kTwinRevision) + ", oracle revision " +
+                std::to_string(kOracleRevision));
 
   // The trace: one row per step, taken after it, so its TCP is the next frame's measured one;
   // the last row holds the criterion that success reports, and the pencil was carried.

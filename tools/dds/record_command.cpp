@@ -80,7 +80,11 @@ void run_record(const RecordArgs& a) {
               rc.views.size(), rc.width, rc.height, rc.labels ? " + labels" : "", a.out.c_str(),
               a.domain);
   std::fflush(stdout);
-  auto write = [&](const Episode& e) {
+  const std::string provenance = std::string("gendp record over DDS: task ") + task.task +
+                                 ", config " + a.config + ", domain " + std::to_string(a.domain) +
+                                 (a.sim ? ", simulated (--sim)" : ", real robot");
+  auto write = [&](Episode e) {
+    e.provenance = provenance;
     const std::string path = episode_path(a.out, first_free_index(a.out));
     write_episode(path, e);
     std::printf("record: wrote %s (%lld frames)\n", path.c_str(), static_cast<long long>(e.frames));

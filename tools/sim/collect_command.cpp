@@ -40,6 +40,7 @@
 #include "core/init_error.h"
 #include "platform/episode_file.h"
 #include "platform/thread_pool.h"
+#include "sim_bullet/demo_provenance.h"
 #include "sim_bullet/oracle_rollout.h"
 #include "sim_bullet/policy_rollout.h"
 #include "support/command_args.h"
@@ -122,7 +123,7 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
     } else {
       rollout.set_oracle_takeover(takeover_delay(seed, a.takeover_delay_max));
     }
-    const sim::PolicyEpisode ep = rollout.run(seed);
+    sim::PolicyEpisode ep = rollout.run(seed);
     if (done < a.traces) {
       write_trace(a.out, seed, ep.trace);
     }
@@ -131,6 +132,10 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
     } else if (!ep.success) {
       ++failed;
     } else {
+      ep.demo.provenance = sim::demo_provenance(
+          a.task, twin, seed,
+          "policy " + a.takeover_policy + " drove the arm, the oracle took over at episode step " +
+              std::to_string(ep.takeover_step) + " (recorded from there)");
       write_episode(episode_path(a.out, static_cast<std::int64_t>(seed)), ep.demo);
       frames += ep.demo.frames;
       ++written;

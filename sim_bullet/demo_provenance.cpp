@@ -1,0 +1,14 @@
+#include "sim_bullet/demo_provenance.h"
+
+#include "sim_bullet/twin_revision.h"
+
+namespace gendp::sim {
+
+std::string demo_provenance(const std::string& task, const TaskConfig& config, std::uint64_t seed,
+                            const std::string& how) {
+  return "twin demonstration: task " + task + ", split " + config.split + ", fixture " +
+         config.fixture + ", seed " + std::to_string(seed) + "; " + how + "; twin revision " +
+         std::to_string(kTwinRevision) + ", oracle revision " + std::to_string(kOracleRevision);
+}
+
+}  // namespace gendp::sim
