@@ -369,6 +369,21 @@ std::string read_provenance(const std::string& path, hid_t file) {
   return out;
 }
 
+Handle open_for_reading(const std::string& path) {
+  quiet_hdf5();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "", "no such file");
+  if (H5Fis_hdf5(path.c_str()) <= 0) fail(path, "", "not an HDF5 file (truncated or corrupt?)");
+  // Strong close: closing the file also closes anything a failed read left open, so a later
+  // open of the same path never shares stale cached state with this one.
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!fapl.ok() || H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG) < 0)
+    fail(path, "", "cannot set up file access");
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
+  if (!file.ok()) fail(path, "", "cannot open as HDF5 (truncated or corrupt?)");
+  return file;
+}
+
 }  // namespace
 
 void Episode::validate(const std::string& what) const {
@@ -465,30 +480,12 @@ void write_episode(const std::string& path, const Episode& episode, int gzip_lev
 }
 
 std::string read_episode_provenance(const std::string& path) {
-  quiet_hdf5();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "", "no such file");
-  if (H5Fis_hdf5(path.c_str()) <= 0) fail(path, "", "not an HDF5 file (truncated or corrupt?)");
-  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  if (!fapl.ok() || H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG) < 0)
-    fail(path, "", "cannot set up file access");
-  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
-  if (!file.ok()) fail(path, "", "cannot open as HDF5 (truncated or corrupt?)");
+  const Handle file = open_for_reading(path);
   return read_provenance(path, file.get());
 }
 
 Episode read_episode(const std::string& path, const std::vector<std::string>& required_views) {
-  quiet_hdf5();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "", "no such file");
-  if (H5Fis_hdf5(path.c_str()) <= 0) fail(path, "", "not an HDF5 file (truncated or corrupt?)");
-  // Strong close: closing the file also closes anything a failed read left open, so a later
-  // open of the same path never shares stale cached state with this one.
-  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  if (!fapl.ok() || H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG) < 0)
-    fail(path, "", "cannot set up file access");
-  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
-  if (!file.ok()) fail(path, "", "cannot open as HDF5 (truncated or corrupt?)");
+  const Handle file = open_for_reading(path);
   const hid_t f = file.get();
   Episode e;
   std::vector<long long> got;
