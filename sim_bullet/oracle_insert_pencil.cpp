@@ -8,7 +8,6 @@ namespace gendp::sim {
 namespace {
 
 constexpr double kDt = 1.0 / kPolicyHz;
-constexpr double kOpenWidth = 0.03;
 // Grasp point per mode: this fraction of the graspable half length from the body's centre
 // towards the eraser.
 constexpr double kTowardsEraser[InsertPencilOracle::kNumGraspModes] = {0.3, 0.5, 0.65};

@@ -21,6 +21,11 @@ namespace gendp::sim {
 class InsertPencilOracle {
  public:
   static constexpr int kNumGraspModes = 3;
+  // The fingers' opening before a grasp: ~1 cm of play either side of the pencil. Opening 7 cm
+  // (2026-12-15) let the policies' grasps catch pencils they missed by 11-15 mm across the axis
+  // but not succeed more often: more of them closed on the pencil turned tens of degrees from
+  // the fingers and carried it jammed askew (results/experiments/insert_pencil_wide_open/).
+  static constexpr double kOpenWidth = 0.03;
   InsertPencilOracle(InsertPencilTask& task, int grasp_mode);
 
   // Carry on from the current state with the pencil in the hand (a policy's grasp, for the

@@ -235,6 +235,71 @@ TEST(GraspAssist, FingertipsOnThePencilsTopDoNotLiftIt) {
   }
 }
 
+// The grasp errors behind results/experiments/insert_pencil_wide_open/: the oracle's approach
+// (pre-grasp 10 cm above, its speeds) aimed 15 mm to either side of its grasp, across the
+// pencil's axis, as about half the policies' first grasps came down. With the oracle's 3 cm
+// opening (InsertPencilOracle::kOpenWidth) a fingertip lands on the pencil and nothing is
+// lifted; with 7 cm the pencil lies between the fingers, the close rolls it onto the centre line
+// and lifts it. But a hand also turned 30 degrees from the pencil's axis closes on it askew: the
+// grasp assist holds it at ~2 cm (the oracle's grasps: ~6 mm), the carried pose of the 7 cm
+// experiment's failed episodes (23 - 34 mm).
+TEST(Oracle, InsertPencilOpeningAgainstGraspErrors) {
+  TaskConfig cfg;
+  InsertPencilTask task(cfg);
+  const double dt = 1.0 / kPolicyHz;
+  constexpr double kWide = 0.07;
+  for (const std::uint64_t seed : {100ull, 101ull, 102ull}) {
+    task.reset(seed);
+    InsertPencilOracle oracle(task, 1);
+    while (!task.done() && std::string(oracle.phase_name()) != "close")
+      task.step(oracle.next_action());
+    ASSERT_STREQ(oracle.phase_name(), "close") << "seed " << seed;
+    const Eigen::Isometry3d grasp = task.controller().tcp_pose();
+    // Returns whether the pencil was lifted 5 cm; *held_width: the opening it is held at.
+    const auto try_grasp = [&](double across, double yaw, double width, double* held_width) {
+      task.reset(seed);
+      const Eigen::Vector3d p0 = task.pencil_pose().translation();
+      Eigen::Isometry3d at = grasp;
+      at.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * grasp.linear();
+      at.translation() += grasp.linear().col(1) * across;  // the fingers close along TCP y
+      Eigen::Isometry3d above = at;
+      above.translation().z() += 0.10;
+      MotionGenerator m;
+      m.reset(task.controller().tcp_pose(), task.robot().gripper_width());
+      m.set_gripper(width);
+      for (int i = 0; i < 80 && !m.step_towards(above, 0.3, 1.5, dt); ++i) task.step(m.action());
+      for (int i = 0; i < 40 && !m.step_towards(at, 0.08, 1.0, dt); ++i) task.step(m.action());
+      for (int i = 0; i < 3; ++i) task.step(m.action());
+      m.set_gripper(0.0);
+      for (int i = 0; i < 10; ++i) task.step(m.action());
+      for (int i = 0; i < 30 && !m.step_towards(above, 0.12, 1.0, dt); ++i) task.step(m.action());
+      *held_width = task.robot().gripper_width();
+      return task.pencil_pose().translation().z() > p0.z() + 0.05;
+    };
+    double held = 0.0;
+    for (const double across : {-0.015, 0.015}) {
+      const std::string at_case =
+          "seed " + std::to_string(seed) + " across " + std::to_string(across);
+      EXPECT_FALSE(try_grasp(across, 0.0, InsertPencilOracle::kOpenWidth, &held)) << at_case;
+      ASSERT_TRUE(try_grasp(across, 0.0, kWide, &held)) << at_case << " opening 7 cm";
+      EXPECT_LT(held, 0.010) << at_case;
+      // Centred between the fingers: the TCP's distance from the pencil's axis along the
+      // closing direction (the roll can also turn the pencil a little, moving its centre).
+      const Eigen::Isometry3d tcp = task.controller().tcp_pose();
+      const Eigen::Isometry3d pencil = task.pencil_pose();
+      const Vec3& tip = task.pencil().pencil->tip_axis;
+      const Eigen::Vector3d axis = pencil.linear() * Eigen::Vector3d(tip[0], tip[1], tip[2]);
+      Eigen::Vector3d v = tcp.translation() - pencil.translation();
+      v -= v.dot(axis) * axis;
+      EXPECT_LT(std::fabs(v.dot(tcp.linear().col(1))), 0.003) << at_case;
+    }
+    ASSERT_TRUE(try_grasp(0.0, 0.0, InsertPencilOracle::kOpenWidth, &held)) << "seed " << seed;
+    EXPECT_LT(held, 0.010) << "seed " << seed;
+    ASSERT_TRUE(try_grasp(0.0, M_PI / 6, kWide, &held)) << "seed " << seed << " turned 30 deg";
+    EXPECT_GT(held, 0.012) << "seed " << seed << ": the pencil should be held askew";
+  }
+}
+
 // Insert Pencil's takeovers: with the pencil lifted in the hand (the mode read off where the
 // TCP holds it), and before the grasp with the pencil moved off where the first oracle planned.
 TEST(Oracle, InsertPencilTakeOverHoldingAndGrasping) {
