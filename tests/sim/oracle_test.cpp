@@ -187,6 +187,17 @@ TEST(Oracle, AboveGraspIsTheCylinderAboveTheGraspPoint) {
   EXPECT_FALSE(at(0, 0, -0.01));         // below the grasp
 }
 
+// The TCP pose at which the Insert Pencil oracle (grasp mode 1) starts to close on seed's pencil;
+// false if the episode ends before it does. The task is left at that step.
+bool oracle_grasp_pose(InsertPencilTask& task, std::uint64_t seed, Eigen::Isometry3d* grasp) {
+  task.reset(seed);
+  InsertPencilOracle oracle(task, 1);
+  while (!task.done() && std::string(oracle.phase_name()) != "close")
+    task.step(oracle.next_action());
+  *grasp = task.controller().tcp_pose();
+  return std::string(oracle.phase_name()) == "close";
+}
+
 // The grasp assist glues an object to the hand only when the finger pads squeeze it. Both
 // fingertips resting on the pencil's top while the hand closes touch it, and the assist used to
 // take that for a grasp: the bundled policy "lifted" pencils so, hanging under its fingertips
@@ -198,12 +209,8 @@ TEST(GraspAssist, FingertipsOnThePencilsTopDoNotLiftIt) {
   TaskConfig cfg;
   InsertPencilTask task(cfg);
   for (const std::uint64_t seed : {100ull, 101ull, 102ull}) {
-    task.reset(seed);
-    InsertPencilOracle oracle(task, 1);
-    while (!task.done() && std::string(oracle.phase_name()) != "close")
-      task.step(oracle.next_action());
-    ASSERT_STREQ(oracle.phase_name(), "close") << "seed " << seed;
-    const Eigen::Isometry3d grasp = task.controller().tcp_pose();
+    Eigen::Isometry3d grasp;
+    ASSERT_TRUE(oracle_grasp_pose(task, seed, &grasp)) << "seed " << seed;
     const Eigen::Matrix3d along =
         Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix() * grasp.linear();
     const double radius = task.pencil().pencil->radius;
@@ -249,12 +256,8 @@ TEST(Oracle, InsertPencilOpeningAgainstGraspErrors) {
   const double dt = 1.0 / kPolicyHz;
   constexpr double kWide = 0.07;
   for (const std::uint64_t seed : {100ull, 101ull, 102ull}) {
-    task.reset(seed);
-    InsertPencilOracle oracle(task, 1);
-    while (!task.done() && std::string(oracle.phase_name()) != "close")
-      task.step(oracle.next_action());
-    ASSERT_STREQ(oracle.phase_name(), "close") << "seed " << seed;
-    const Eigen::Isometry3d grasp = task.controller().tcp_pose();
+    Eigen::Isometry3d grasp;
+    ASSERT_TRUE(oracle_grasp_pose(task, seed, &grasp)) << "seed " << seed;
     // Returns whether the pencil was lifted 5 cm; *held_width: the opening it is held at.
     const auto try_grasp = [&](double across, double yaw, double width, double* held_width) {
       task.reset(seed);
