@@ -13,7 +13,7 @@ inline constexpr int kTwinRevision = 2;
 // The oracles' revision: bumped whenever a change to an oracle changes the demonstrations it
 // records (what a policy does on a seed is unchanged). `gendp collect` writes both revisions
 // into every demonstration file (platform/episode_file.h, `gendp_provenance`).
-//   1: up to 2026-12-15 (demonstration files without a provenance attribute).
+//   1: the oracles as of 2026-12-15 (files written before that day carry no provenance).
 inline constexpr int kOracleRevision = 1;
 
 }  // namespace gendp::sim
