@@ -51,7 +51,7 @@ def closes(path):
         off = (f(rows[i - 1], "tcp_x") - f(rows[i - 1], "object_x"),
                f(rows[i - 1], "tcp_y") - f(rows[i - 1], "object_y"))
         unmoved = math.hypot(f(rows[i - 1], "object_x") - x0, f(rows[i - 1], "object_y") - y0) < 0.003
-        yield int(rows[i]["step"]), height, missed, lifted, stopped, off if unmoved else None
+        yield int(rows[i]["step"]), height, missed, lifted, stopped, off if unmoved else None, w0
 
 
 def episodes(d):
@@ -79,7 +79,7 @@ def main(argv):
         sys.exit(__doc__)
     for d in argv:
         kinds, heights, per_ep, stops = Counter(), {}, Counter(), Counter()
-        first_heights = []
+        first_heights, first_openings = [], []
         n_eps = 0
         across = {}
         for seed, success, yaw, path in episodes(d):
@@ -87,6 +87,7 @@ def main(argv):
             cs = list(closes(path))
             if cs:
                 first_heights.append(cs[0][1])
+                first_openings.append(cs[0][6])
             if cs and yaw is not None and cs[0][5] is not None:
                 # the pencil lies along its body x, turned by its yaw
                 (dx, dy), c = cs[0][5], cs[0]
@@ -94,7 +95,7 @@ def main(argv):
                 across.setdefault(k, []).append(abs(-dx * math.sin(yaw) + dy * math.cos(yaw)))
             per_ep[("success" if success else "failure") if success is not None else "run",
                    len(cs)] += 1
-            for _, h, missed, lifted, stopped, _ in cs:
+            for _, h, missed, lifted, stopped, _, _ in cs:
                 k = "missed" if missed else ("caught, lifted" if lifted else "caught, not lifted")
                 if missed:
                     k += height_class(h)
@@ -111,7 +112,10 @@ def main(argv):
             mm(first_heights), sum(h > HIGH_M for h in first_heights), len(first_heights)))
         if across:
             print("First close, the pencil where it started: the TCP's distance across the pencil's")
-            print("axis (the opening is 30 mm; a finger lands on the pencil from ~11 mm):\n")
+            # a fingertip lands on a pencil once the offset passes about half the opening
+            print("axis (median opening before the first close %s mm; a finger lands on the pencil"
+                  % mm(first_openings))
+            print("once the offset passes about half the opening less the pencil's half-width):\n")
             print("| first close | count | median | interquartile range (mm) |")
             print("|---|---|---|---|")
             for k, v in sorted(across.items()):
