@@ -12,7 +12,8 @@
 namespace gendp::sim {
 
 // "twin demonstration: task T, split S, fixture F, seed N; <how>; twin revision R, oracle
-// revision O". `how` says what drove the arm (e.g. "oracle grasp mode 1").
+// revision O". `how` says what drove the arm (e.g. "oracle grasp mode 1"); "twin revision R
+// with aligning pads" when TaskConfig::grasp_assist_aligns was on.
 std::string demo_provenance(const std::string& task, const TaskConfig& config, std::uint64_t seed,
                             const std::string& how);
 

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "core/init_error.h"
@@ -501,10 +502,81 @@ bool RobotBody::fingers_squeeze(const btCollisionObject* object, double tol) con
 }
 
 void RobotBody::enable_grasp_assist(const std::string& hand_link,
-                                    std::vector<btRigidBody*> candidates) {
+                                    std::vector<btRigidBody*> candidates, bool align_elongated) {
   hand_link_ = link_index(hand_link);
   grasp_candidates_ = std::move(candidates);
+  align_elongated_ = align_elongated;
 }
+
+namespace {
+
+// The vertices of a body's convex hull pieces in its centre-of-mass frame (its box from them:
+// getAabb is no use, a convex hull caches its box with the 0.04 m default margin, so a
+// pencil's looks nearly as wide as it is long).
+std::vector<btVector3> hull_points(const btRigidBody& body) {
+  std::vector<btVector3> out;
+  const btCollisionShape* shape = body.getCollisionShape();
+  if (!shape->isCompound()) return out;
+  const auto* compound = static_cast<const btCompoundShape*>(shape);
+  for (int c = 0; c < compound->getNumChildShapes(); ++c) {
+    const auto* child = compound->getChildShape(c);
+    if (child->getShapeType() != CONVEX_HULL_SHAPE_PROXYTYPE) continue;
+    const auto* hull = static_cast<const btConvexHullShape*>(child);
+    for (int i = 0; i < hull->getNumPoints(); ++i) {
+      out.push_back(compound->getChildTransform(c) * hull->getScaledPoint(i));
+    }
+  }
+  return out;
+}
+
+struct Squeezed {
+  btTransform pose;    // world, of the centre of mass
+  btScalar width = 0;  // across the closing axis, in that pose
+};
+
+// Where a squeeze between flat parallel pads leaves a long body (see the header): `close_axis`
+// the unit closing direction, `mid` the point midway between the fingers. Empty for bodies
+// that are not long (or have no hull pieces) and for a long axis along the closing axis.
+std::optional<Squeezed> squeezed_pose(const btRigidBody& body, const btVector3& close_axis,
+                                      const btVector3& mid) {
+  const std::vector<btVector3> points = hull_points(body);
+  if (points.empty()) return std::nullopt;
+  btVector3 lo = points[0], hi = points[0];
+  for (const btVector3& q : points) {
+    lo.setMin(q);
+    hi.setMax(q);
+  }
+  const btVector3 extent = hi - lo;
+  const int k = extent.maxAxis();
+  if (extent[k] <
+      btScalar(RobotBody::kElongatedRatio) * std::max(extent[(k + 1) % 3], extent[(k + 2) % 3])) {
+    return std::nullopt;
+  }
+  const btTransform& pose = body.getCenterOfMassTransform();
+  const btVector3 axis = pose.getBasis().getColumn(k);
+  btVector3 flat = axis - axis.dot(close_axis) * close_axis;
+  if (flat.length2() < btScalar(1e-6)) return std::nullopt;
+  flat.normalize();
+  const btQuaternion turn = shortestArcQuat(axis, flat);
+  // Turn about the point of the axis nearest the fingers, then slide that point onto the
+  // fingers' mid-plane (the pads close symmetrically onto it).
+  const btVector3 o = pose.getOrigin();
+  const btVector3 pivot = o + axis * axis.dot(mid - o);
+  Squeezed out;
+  out.pose.setBasis(btMatrix3x3(turn) * pose.getBasis());
+  out.pose.setOrigin(pivot + quatRotate(turn, o - pivot) -
+                     close_axis * close_axis.dot(pivot - mid));
+  btScalar a = BT_LARGE_FLOAT, b = -BT_LARGE_FLOAT;
+  for (const btVector3& q : points) {
+    const btScalar d = (out.pose * q).dot(close_axis);
+    a = std::min(a, d);
+    b = std::max(b, d);
+  }
+  out.width = b - a;
+  return out;
+}
+
+}  // namespace
 
 void RobotBody::release_grasp() {
   if (grasp_) world_.bullet().removeMultiBodyConstraint(grasp_.get());
@@ -529,7 +601,26 @@ void RobotBody::update_grasp() {
   for (btRigidBody* body : grasp_candidates_) {
     if (!fingers_squeeze(body)) continue;
     const btTransform hand_com = com_transform(hand_link_);
-    const btTransform& obj = body->getCenterOfMassTransform();
+    btTransform obj = body->getCenterOfMassTransform();
+    double touched_width = gripper_width();
+    if (align_elongated_) {
+      const btVector3 ca = links_[static_cast<std::size_t>(finger_joints_[0] + 1)]
+                               ->collider->getWorldTransform()
+                               .getOrigin();
+      const btVector3 cb = links_[static_cast<std::size_t>(finger_joints_[1] + 1)]
+                               ->collider->getWorldTransform()
+                               .getOrigin();
+      if (const auto sq = squeezed_pose(*body, (cb - ca).normalized(), (ca + cb) * btScalar(0.5))) {
+        // Put it there at once: through the constraint alone (its impulse bounded) the pads'
+        // friction holds the pencil askew. A real squeeze turns it within a few hundredths of
+        // a second, under one policy step. The fingers then close onto its width.
+        obj = sq->pose;
+        body->setCenterOfMassTransform(obj);
+        body->setLinearVelocity(btVector3(0, 0, 0));
+        body->setAngularVelocity(btVector3(0, 0, 0));
+        touched_width = std::min(touched_width, static_cast<double>(sq->width));
+      }
+    }
     const btTransform obj_in_hand = hand_com.inverse() * obj;
     grasp_ = std::make_unique<btMultiBodyFixedConstraint>(
         mb_.get(), hand_link_, body, obj_in_hand.getOrigin(), btVector3(0, 0, 0),
@@ -539,7 +630,7 @@ void RobotBody::update_grasp() {
     grasped_ = body;
     grasp_width_at_close_ = gripper_target_;
     open_peak_ = gripper_target_;  // the next grasp needs the hand opened and closed again
-    held_width_ = gripper_width();
+    held_width_ = touched_width;
     set_gripper_target(gripper_target_);
     return;
   }

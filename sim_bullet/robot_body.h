@@ -23,6 +23,14 @@
 // finger pads squeeze that body (fingers_squeeze: a fingertip resting on an object's top is no
 // grasp, a real gripper could not lift it so); it is removed as soon as the commanded opening
 // grows again.
+// With `align_elongated` (enable_grasp_assist; off in twin revision 2), a long object (its
+// collision box at least kElongatedRatio times longer than wide, e.g. a pencil) is held as a
+// squeeze between flat parallel pads leaves it: its long axis turned into the pads' plane
+// (square to the closing axis) about the point of the axis nearest the fingers, and that axis
+// centred between the fingers; the body is moved there when the assist engages (a real squeeze
+// does it within a few hundredths of a second). Without it the fixed constraint freezes a
+// pencil squeezed at an angle as it lies, where real pads turn it flat, and Bullet's fingers
+// alone mostly lose it (results/experiments/insert_pencil_wide_open/).
 // update_grasp() must be called once per physics step to apply this rule.
 //
 // Errors (gendp::InitError naming the file / link / joint): unreadable or malformed URDF,
@@ -110,7 +118,9 @@ class RobotBody {
   bool fingers_squeeze(const btCollisionObject* object, double tol = 1e-3) const;
 
   // Grasp assist (see the header comment).
-  void enable_grasp_assist(const std::string& hand_link, std::vector<btRigidBody*> candidates);
+  void enable_grasp_assist(const std::string& hand_link, std::vector<btRigidBody*> candidates,
+                           bool align_elongated = false);
+  static constexpr double kElongatedRatio = 3.0;
   void update_grasp();
   bool grasp_engaged() const { return grasp_ != nullptr; }
   const btRigidBody* grasped_body() const { return grasped_; }
@@ -138,6 +148,7 @@ class RobotBody {
   double gripper_target_ = 0.0;
 
   int hand_link_ = -2;
+  bool align_elongated_ = false;
   std::vector<btRigidBody*> grasp_candidates_;
   std::unique_ptr<btMultiBodyFixedConstraint> grasp_;
   const btRigidBody* grasped_ = nullptr;

@@ -114,7 +114,10 @@ void Task::reset(std::uint64_t seed, const std::string& instance) {
   robot_ = std::make_unique<RobotBody>(scene_->world(), rc);
   robot_->reset_arm(home_configuration());
   build_objects(rand_);
-  if (config_.grasp_assist) robot_->enable_grasp_assist("panda_hand", scene_->dynamic_bodies());
+  if (config_.grasp_assist) {
+    robot_->enable_grasp_assist("panda_hand", scene_->dynamic_bodies(),
+                                config_.grasp_assist_aligns);
+  }
   ArmControllerConfig cc;
   controller_ = std::make_unique<ArmController>(*scene_, *robot_, config_.robot_urdf, cc);
   steps_ = 0;

@@ -42,7 +42,10 @@ struct TaskConfig {
   double physics_hz = 250.0;  // multiple of 50, >= 240
   int max_steps = kMaxPolicySteps;
   bool grasp_assist = true;  // see RobotBody: on a close command, once both fingers touch
-  void validate() const;     // InitError naming the field
+  // The assist holds a long object as the pads' squeeze turns it (RobotBody); off in twin
+  // revision 2.
+  bool grasp_assist_aligns = false;
+  void validate() const;  // InitError naming the field
 };
 
 // Renderer-side jitter drawn per seed (the physics does not depend on it).

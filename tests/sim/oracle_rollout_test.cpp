@@ -10,6 +10,7 @@
 
 #include "core/init_error.h"
 #include "platform/episode_file.h"
+#include "sim_bullet/demo_provenance.h"
 #include "sim_bullet/twin_revision.h"
 
 namespace gendp::sim {
@@ -57,6 +58,18 @@ TEST(OracleRollout, SameSeedGivesBitIdenticalEpisodeData) {
     for (auto d : v.depth) hits += d > 0;
     EXPECT_GT(hits, v.depth.size() / 4) << v.name;
   }
+}
+
+// Demonstrations collected with the aligning pads (gendp collect --pads-align) say so.
+TEST(DemoProvenance, NamesTheAligningPadsExperiment) {
+  TaskConfig cfg;
+  const std::string plain = demo_provenance("insert_pencil", cfg, 3, "oracle grasp mode 0");
+  cfg.grasp_assist_aligns = true;
+  const std::string aligned = demo_provenance("insert_pencil", cfg, 3, "oracle grasp mode 0");
+  EXPECT_EQ(plain.find("aligning pads"), std::string::npos) << plain;
+  EXPECT_NE(aligned.find("twin revision " + std::to_string(kTwinRevision) + " with aligning pads"),
+            std::string::npos)
+      << aligned;
 }
 
 TEST(OracleRollout, SuccessfulEpisodeRoundTripsThroughTheEpisodeFile) {

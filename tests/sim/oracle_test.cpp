@@ -2,7 +2,9 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include <initializer_list>
 #include <string>
+#include <utility>
 
 #include "sim_bullet/oracle_hang_mug.h"
 #include "sim_bullet/oracle_insert_pencil.h"
@@ -250,34 +252,48 @@ TEST(GraspAssist, FingertipsOnThePencilsTopDoNotLiftIt) {
 // and lifts it. But a hand also turned 30 degrees from the pencil's axis closes on it askew: the
 // grasp assist holds it at ~2 cm (the oracle's grasps: ~6 mm), the carried pose of the 7 cm
 // experiment's failed episodes (23 - 34 mm).
+// The oracle's grasp of `seed` (oracle_grasp_pose) turned by `yaw` about the vertical and moved
+// `across` along the closing direction, approached from 10 cm above at the oracle's speeds with
+// the fingers open to `width`, closed and lifted back. Returns whether the pencil was lifted
+// 5 cm; *held_width: the opening it is held at.
+bool try_pencil_grasp(InsertPencilTask& task, std::uint64_t seed, const Eigen::Isometry3d& grasp,
+                      double across, double yaw, double width, double* held_width) {
+  const double dt = 1.0 / kPolicyHz;
+  task.reset(seed);
+  const Eigen::Vector3d p0 = task.pencil_pose().translation();
+  Eigen::Isometry3d at = grasp;
+  at.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * grasp.linear();
+  at.translation() += grasp.linear().col(1) * across;  // the fingers close along TCP y
+  Eigen::Isometry3d above = at;
+  above.translation().z() += 0.10;
+  MotionGenerator m;
+  m.reset(task.controller().tcp_pose(), task.robot().gripper_width());
+  m.set_gripper(width);
+  for (int i = 0; i < 80 && !m.step_towards(above, 0.3, 1.5, dt); ++i) task.step(m.action());
+  for (int i = 0; i < 40 && !m.step_towards(at, 0.08, 1.0, dt); ++i) task.step(m.action());
+  for (int i = 0; i < 3; ++i) task.step(m.action());
+  m.set_gripper(0.0);
+  for (int i = 0; i < 10; ++i) task.step(m.action());
+  for (int i = 0; i < 30 && !m.step_towards(above, 0.12, 1.0, dt); ++i) task.step(m.action());
+  *held_width = task.robot().gripper_width();
+  return task.pencil_pose().translation().z() > p0.z() + 0.05;
+}
+
+// The pencil's axis in the world.
+Eigen::Vector3d pencil_axis(InsertPencilTask& task) {
+  const Vec3& tip = task.pencil().pencil->tip_axis;
+  return task.pencil_pose().linear() * Eigen::Vector3d(tip[0], tip[1], tip[2]);
+}
+
 TEST(Oracle, InsertPencilOpeningAgainstGraspErrors) {
   TaskConfig cfg;
   InsertPencilTask task(cfg);
-  const double dt = 1.0 / kPolicyHz;
   constexpr double kWide = 0.07;
   for (const std::uint64_t seed : {100ull, 101ull, 102ull}) {
     Eigen::Isometry3d grasp;
     ASSERT_TRUE(oracle_grasp_pose(task, seed, &grasp)) << "seed " << seed;
-    // Returns whether the pencil was lifted 5 cm; *held_width: the opening it is held at.
     const auto try_grasp = [&](double across, double yaw, double width, double* held_width) {
-      task.reset(seed);
-      const Eigen::Vector3d p0 = task.pencil_pose().translation();
-      Eigen::Isometry3d at = grasp;
-      at.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * grasp.linear();
-      at.translation() += grasp.linear().col(1) * across;  // the fingers close along TCP y
-      Eigen::Isometry3d above = at;
-      above.translation().z() += 0.10;
-      MotionGenerator m;
-      m.reset(task.controller().tcp_pose(), task.robot().gripper_width());
-      m.set_gripper(width);
-      for (int i = 0; i < 80 && !m.step_towards(above, 0.3, 1.5, dt); ++i) task.step(m.action());
-      for (int i = 0; i < 40 && !m.step_towards(at, 0.08, 1.0, dt); ++i) task.step(m.action());
-      for (int i = 0; i < 3; ++i) task.step(m.action());
-      m.set_gripper(0.0);
-      for (int i = 0; i < 10; ++i) task.step(m.action());
-      for (int i = 0; i < 30 && !m.step_towards(above, 0.12, 1.0, dt); ++i) task.step(m.action());
-      *held_width = task.robot().gripper_width();
-      return task.pencil_pose().translation().z() > p0.z() + 0.05;
+      return try_pencil_grasp(task, seed, grasp, across, yaw, width, held_width);
     };
     double held = 0.0;
     for (const double across : {-0.015, 0.015}) {
@@ -289,10 +305,8 @@ TEST(Oracle, InsertPencilOpeningAgainstGraspErrors) {
       // Centred between the fingers: the TCP's distance from the pencil's axis along the
       // closing direction (the roll can also turn the pencil a little, moving its centre).
       const Eigen::Isometry3d tcp = task.controller().tcp_pose();
-      const Eigen::Isometry3d pencil = task.pencil_pose();
-      const Vec3& tip = task.pencil().pencil->tip_axis;
-      const Eigen::Vector3d axis = pencil.linear() * Eigen::Vector3d(tip[0], tip[1], tip[2]);
-      Eigen::Vector3d v = tcp.translation() - pencil.translation();
+      const Eigen::Vector3d axis = pencil_axis(task);
+      Eigen::Vector3d v = tcp.translation() - task.pencil_pose().translation();
       v -= v.dot(axis) * axis;
       EXPECT_LT(std::fabs(v.dot(tcp.linear().col(1))), 0.003) << at_case;
     }
@@ -301,6 +315,61 @@ TEST(Oracle, InsertPencilOpeningAgainstGraspErrors) {
     ASSERT_TRUE(try_grasp(0.0, M_PI / 6, kWide, &held)) << "seed " << seed << " turned 30 deg";
     EXPECT_GT(held, 0.012) << "seed " << seed << ": the pencil should be held askew";
   }
+}
+
+// TaskConfig::grasp_assist_aligns: the hand turned 20-40 degrees from the pencil (and up to 15 mm
+// off its axis) closes on it with the fingers 7 cm open; the assist holds the pencil square to the
+// closing axis, as flat pads leave it, at the pencil's own thickness, and centred between the
+// fingers. Without the rule such grasps hold it askew (the test above).
+TEST(GraspAssist, AlignedSqueezeHoldsAPencilSquareBetweenThePads) {
+  TaskConfig cfg;
+  cfg.grasp_assist_aligns = true;
+  InsertPencilTask task(cfg);
+  constexpr double kWide = 0.07;
+  for (const std::uint64_t seed : {100ull, 101ull, 102ull}) {
+    Eigen::Isometry3d grasp;
+    ASSERT_TRUE(oracle_grasp_pose(task, seed, &grasp)) << "seed " << seed;
+    const double diameter = 2.0 * task.pencil().pencil->radius;
+    // (yaw degrees, metres across): off the axis by 15 mm and turned 40 degrees a fingertip can
+    // land on the pencil (seed 102), a miss and not this rule's case.
+    for (const auto& [yaw_deg, across] : std::initializer_list<std::pair<double, double>>{
+             {-40, 0}, {20, 0}, {30, 0}, {40, 0}, {-30, 0.015}, {20, 0.015}, {30, 0.015}}) {
+      const std::string at_case = "seed " + std::to_string(seed) + " yaw " +
+                                  std::to_string(yaw_deg) + " across " + std::to_string(across);
+      double held = 0.0;
+      ASSERT_TRUE(try_pencil_grasp(task, seed, grasp, across, yaw_deg * M_PI / 180, kWide, &held))
+          << at_case;
+      EXPECT_TRUE(task.robot().grasp_engaged()) << at_case;
+      EXPECT_LT(held, diameter + 0.003) << at_case;
+      const Eigen::Isometry3d tcp = task.controller().tcp_pose();
+      const Eigen::Vector3d axis = pencil_axis(task);
+      // square to the closing axis (TCP y) within 3 degrees
+      EXPECT_LT(std::fabs(axis.dot(tcp.linear().col(1))), std::sin(3.0 * M_PI / 180)) << at_case;
+      Eigen::Vector3d v = tcp.translation() - task.pencil_pose().translation();
+      v -= v.dot(axis) * axis;
+      EXPECT_LT(std::fabs(v.dot(tcp.linear().col(1))), 0.003) << at_case;
+    }
+  }
+}
+
+// The rule leaves bodies that are not long alone: a Hang Mug oracle episode with it runs
+// exactly as without it (the mug's final pose bit for bit), and hangs the mug.
+TEST(GraspAssist, AlignedSqueezeLeavesAMugAsItIs) {
+  const auto final_pose = [](bool aligns, bool* success) {
+    TaskConfig cfg;
+    cfg.grasp_assist_aligns = aligns;
+    HangMugTask task(cfg);
+    task.reset(100);
+    int engaged = 0;
+    *success = run_episode<HangMugTask, HangMugOracle>(task, 100, "", &engaged, task.mug_id());
+    EXPECT_GT(engaged, 0);
+    return task.mug_pose();
+  };
+  bool with = false, without = false;
+  const Eigen::Isometry3d a = final_pose(true, &with), b = final_pose(false, &without);
+  EXPECT_TRUE(with);
+  EXPECT_TRUE(without);
+  EXPECT_TRUE(a.matrix() == b.matrix()) << a.matrix() << "\n" << b.matrix();
 }
 
 // Insert Pencil's takeovers: with the pencil lifted in the hand (the mode read off where the
