@@ -578,6 +578,28 @@ std::optional<Squeezed> squeezed_pose(const btRigidBody& body, const btVector3& 
 
 }  // namespace
 
+double RobotBody::penetration_other_than_fingers(btCollisionObject& body) const {
+  struct Deepest : btCollisionWorld::ContactResultCallback {
+    const btCollisionObject* self;
+    const btCollisionObject* finger_a;
+    const btCollisionObject* finger_b;
+    double depth = 0.0;
+    btScalar addSingleResult(btManifoldPoint& pt, const btCollisionObjectWrapper* a, int, int,
+                             const btCollisionObjectWrapper* b, int, int) override {
+      const btCollisionObject* other =
+          a->getCollisionObject() == self ? b->getCollisionObject() : a->getCollisionObject();
+      if (other != finger_a && other != finger_b)
+        depth = std::max(depth, -double(pt.getDistance()));
+      return 0;
+    }
+  } cb;
+  cb.self = &body;
+  cb.finger_a = links_[static_cast<std::size_t>(finger_joints_[0] + 1)]->collider.get();
+  cb.finger_b = links_[static_cast<std::size_t>(finger_joints_[1] + 1)]->collider.get();
+  world_.bullet().contactTest(&body, cb);
+  return cb.depth;
+}
+
 void RobotBody::release_grasp() {
   if (grasp_) world_.bullet().removeMultiBodyConstraint(grasp_.get());
   grasp_.reset();
@@ -610,15 +632,25 @@ void RobotBody::update_grasp() {
       const btVector3 cb = links_[static_cast<std::size_t>(finger_joints_[1] + 1)]
                                ->collider->getWorldTransform()
                                .getOrigin();
-      if (const auto sq = squeezed_pose(*body, (cb - ca).normalized(), (ca + cb) * btScalar(0.5))) {
+      const auto sq = squeezed_pose(*body, (cb - ca).normalized(), (ca + cb) * btScalar(0.5));
+      // Only where the squared body fits between the fingers as they stand (fingers already
+      // closer than that squeeze something else: a sharpened tip, an edge under the pads).
+      if (sq && touched_width + 1e-3 >= sq->width) {
         // Put it there at once: through the constraint alone (its impulse bounded) the pads'
         // friction holds the pencil askew. A real squeeze turns it within a few hundredths of
-        // a second, under one policy step. The fingers then close onto its width.
-        obj = sq->pose;
-        body->setCenterOfMassTransform(obj);
-        body->setLinearVelocity(btVector3(0, 0, 0));
-        body->setAngularVelocity(btVector3(0, 0, 0));
-        touched_width = std::min(touched_width, static_cast<double>(sq->width));
+        // a second, under one policy step. The fingers then close onto its width. Not where
+        // the turn would push it into another body (the sharpener, the table).
+        const btTransform before = obj;
+        const double depth_before = penetration_other_than_fingers(*body);
+        body->setCenterOfMassTransform(sq->pose);
+        if (penetration_other_than_fingers(*body) > depth_before + kAlignPenetrationM) {
+          body->setCenterOfMassTransform(before);
+        } else {
+          obj = sq->pose;
+          body->setLinearVelocity(btVector3(0, 0, 0));
+          body->setAngularVelocity(btVector3(0, 0, 0));
+          touched_width = sq->width;
+        }
       }
     }
     const btTransform obj_in_hand = hand_com.inverse() * obj;

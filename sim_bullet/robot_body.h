@@ -28,7 +28,9 @@
 // squeeze between flat parallel pads leaves it: its long axis turned into the pads' plane
 // (square to the closing axis) about the point of the axis nearest the fingers, and that axis
 // centred between the fingers; the body is moved there when the assist engages (a real squeeze
-// does it within a few hundredths of a second). Without it the fixed constraint freezes a
+// does it within a few hundredths of a second), unless it would not fit between the fingers as
+// they stand or would sink kAlignPenetrationM deeper into another body (then it is held as it
+// lies, as without the rule). Without it the fixed constraint freezes a
 // pencil squeezed at an angle as it lies, where real pads turn it flat, and Bullet's fingers
 // alone mostly lose it (results/experiments/insert_pencil_wide_open/).
 // update_grasp() must be called once per physics step to apply this rule.
@@ -121,6 +123,8 @@ class RobotBody {
   void enable_grasp_assist(const std::string& hand_link, std::vector<btRigidBody*> candidates,
                            bool align_elongated = false);
   static constexpr double kElongatedRatio = 3.0;
+  // The squared pose may not sink deeper than this into another body than the body already is.
+  static constexpr double kAlignPenetrationM = 0.004;
   void update_grasp();
   bool grasp_engaged() const { return grasp_ != nullptr; }
   const btRigidBody* grasped_body() const { return grasped_; }
@@ -131,6 +135,8 @@ class RobotBody {
  private:
   struct Link;
   void release_grasp();
+  // The deepest overlap (m, >= 0) of `body` with any collision object but the two fingers.
+  double penetration_other_than_fingers(btCollisionObject& body) const;
   btTransform com_transform(int index) const;  // Bullet COM frame of a link (-1 = base)
 
   World& world_;
