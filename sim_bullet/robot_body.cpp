@@ -475,10 +475,14 @@ bool RobotBody::fingers_touch(const btCollisionObject* object, double tol) const
   return true;
 }
 
+const RobotBody::Link& RobotBody::finger_link(int f) const {
+  return *links_[static_cast<std::size_t>(finger_joints_[static_cast<std::size_t>(f)] + 1)];
+}
+
 bool RobotBody::fingers_squeeze(const btCollisionObject* object, double tol) const {
   if (finger_joints_.size() != 2 || !object) return false;
-  const Link& a = *links_[static_cast<std::size_t>(finger_joints_[0] + 1)];
-  const Link& b = *links_[static_cast<std::size_t>(finger_joints_[1] + 1)];
+  const Link& a = finger_link(0);
+  const Link& b = finger_link(1);
   if (!a.collider || !b.collider) return false;
   // The closing axis from the fingers' centres (they move apart along it as the hand opens);
   // the finger's length is its URDF link frame's z (the Panda's and the usual convention).
@@ -594,8 +598,8 @@ double RobotBody::penetration_other_than_fingers(btCollisionObject& body) const 
     }
   } cb;
   cb.self = &body;
-  cb.finger_a = links_[static_cast<std::size_t>(finger_joints_[0] + 1)]->collider.get();
-  cb.finger_b = links_[static_cast<std::size_t>(finger_joints_[1] + 1)]->collider.get();
+  cb.finger_a = finger_link(0).collider.get();
+  cb.finger_b = finger_link(1).collider.get();
   world_.bullet().contactTest(&body, cb);
   return cb.depth;
 }
@@ -626,12 +630,8 @@ void RobotBody::update_grasp() {
     btTransform obj = body->getCenterOfMassTransform();
     double touched_width = gripper_width();
     if (align_elongated_) {
-      const btVector3 ca = links_[static_cast<std::size_t>(finger_joints_[0] + 1)]
-                               ->collider->getWorldTransform()
-                               .getOrigin();
-      const btVector3 cb = links_[static_cast<std::size_t>(finger_joints_[1] + 1)]
-                               ->collider->getWorldTransform()
-                               .getOrigin();
+      const btVector3 ca = finger_link(0).collider->getWorldTransform().getOrigin();
+      const btVector3 cb = finger_link(1).collider->getWorldTransform().getOrigin();
       const auto sq = squeezed_pose(*body, (cb - ca).normalized(), (ca + cb) * btScalar(0.5));
       // Only where the squared body fits between the fingers as they stand (fingers already
       // closer than that squeeze something else: a sharpened tip, an edge under the pads).

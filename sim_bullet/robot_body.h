@@ -135,6 +135,7 @@ class RobotBody {
  private:
   struct Link;
   void release_grasp();
+  const Link& finger_link(int f) const;  // f = 0, 1 (finger_joints_ must hold two)
   // The deepest overlap (m, >= 0) of `body` with any collision object but the two fingers.
   double penetration_other_than_fingers(btCollisionObject& body) const;
   btTransform com_transform(int index) const;  // Bullet COM frame of a link (-1 = base)
