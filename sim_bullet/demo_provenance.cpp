@@ -8,8 +8,9 @@ std::string demo_provenance(const std::string& task, const TaskConfig& config, s
                             const std::string& how) {
   return "twin demonstration: task " + task + ", split " + config.split + ", fixture " +
          config.fixture + ", seed " + std::to_string(seed) + "; " + how + "; twin revision " +
-         std::to_string(kTwinRevision) + (config.grasp_assist_aligns ? " with aligning pads" : "") +
-         ", oracle revision " + std::to_string(kOracleRevision);
+         std::to_string(kTwinRevision) +
+         (config.grasp_assist_aligns ? "" : " without aligning pads") + ", oracle revision " +
+         std::to_string(kOracleRevision);
 }
 
 }  // namespace gendp::sim

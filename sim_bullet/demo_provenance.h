@@ -13,7 +13,7 @@ namespace gendp::sim {
 
 // "twin demonstration: task T, split S, fixture F, seed N; <how>; twin revision R, oracle
 // revision O". `how` says what drove the arm (e.g. "oracle grasp mode 1"); "twin revision R
-// with aligning pads" when TaskConfig::grasp_assist_aligns was on.
+// without aligning pads" when TaskConfig::grasp_assist_aligns was turned off.
 std::string demo_provenance(const std::string& task, const TaskConfig& config, std::uint64_t seed,
                             const std::string& how);
 

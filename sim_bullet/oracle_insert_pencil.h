@@ -21,11 +21,13 @@ namespace gendp::sim {
 class InsertPencilOracle {
  public:
   static constexpr int kNumGraspModes = 3;
-  // The fingers' opening before a grasp: ~1 cm of play either side of the pencil. Opening 7 cm
-  // (2026-12-15) let the policies' grasps catch pencils they missed by 11-15 mm across the axis
-  // but not succeed more often: more of them closed on the pencil turned tens of degrees from
-  // the fingers and carried it jammed askew (results/experiments/insert_pencil_wide_open/).
-  static constexpr double kOpenWidth = 0.03;
+  // The fingers' opening before a grasp (oracle revision 2): ~3 cm of play either side of the
+  // pencil, so that the policies' grasps catch pencils they miss by 11-15 mm across the axis.
+  // With 3 cm (revision 1) those grasps closed on nothing; 7 cm on twin revision 2 caught them
+  // but closed on pencils turned tens of degrees and carried them askew
+  // (results/experiments/insert_pencil_wide_open/), which the aligning pads of twin revision 3
+  // square (results/experiments/insert_pencil_aligning_pads/).
+  static constexpr double kOpenWidth = 0.07;
   InsertPencilOracle(InsertPencilTask& task, int grasp_mode);
 
   // Carry on from the current state with the pencil in the hand (a policy's grasp, for the

@@ -23,16 +23,16 @@
 // finger pads squeeze that body (fingers_squeeze: a fingertip resting on an object's top is no
 // grasp, a real gripper could not lift it so); it is removed as soon as the commanded opening
 // grows again.
-// With `align_elongated` (enable_grasp_assist; off in twin revision 2), a long object (its
-// collision box at least kElongatedRatio times longer than wide, e.g. a pencil) is held as a
-// squeeze between flat parallel pads leaves it: its long axis turned into the pads' plane
-// (square to the closing axis) about the point of the axis nearest the fingers, and that axis
-// centred between the fingers; the body is moved there when the assist engages (a real squeeze
-// does it within a few hundredths of a second), unless it would not fit between the fingers as
-// they stand or would sink kAlignPenetrationM deeper into another body (then it is held as it
-// lies, as without the rule). Without it the fixed constraint freezes a
-// pencil squeezed at an angle as it lies, where real pads turn it flat, and Bullet's fingers
-// alone mostly lose it (results/experiments/insert_pencil_wide_open/).
+// With `align_elongated` (enable_grasp_assist; the twin's tasks turn it on from twin revision 3,
+// TaskConfig::grasp_assist_aligns), a long object (its collision box at least kElongatedRatio times
+// longer than wide, e.g. a pencil) is held as a squeeze between flat parallel pads leaves it: its
+// long axis turned into the pads' plane (square to the closing axis) about the point of the axis
+// nearest the fingers, and that axis centred between the fingers; the body is moved there when the
+// assist engages (a real squeeze does it within a few hundredths of a second), unless it would not
+// fit between the fingers as they stand or would sink kAlignPenetrationM deeper into another body
+// (then it is held as it lies, as without the rule). Without it the fixed constraint freezes a
+// pencil squeezed at an angle as it lies, where real pads turn it flat, and Bullet's fingers alone
+// mostly lose it (results/experiments/insert_pencil_wide_open/).
 // update_grasp() must be called once per physics step to apply this rule.
 //
 // Errors (gendp::InitError naming the file / link / joint): unreadable or malformed URDF,

@@ -42,9 +42,9 @@ struct TaskConfig {
   double physics_hz = 250.0;  // multiple of 50, >= 240
   int max_steps = kMaxPolicySteps;
   bool grasp_assist = true;  // see RobotBody: on a close command, once both fingers touch
-  // The assist holds a long object as the pads' squeeze turns it (RobotBody); off in twin
-  // revision 2.
-  bool grasp_assist_aligns = false;
+  // The assist holds a long object as the pads' squeeze turns it (RobotBody): on from twin
+  // revision 3; off only to show what it fixes (tests).
+  bool grasp_assist_aligns = true;
   void validate() const;  // InitError naming the field
 };
 

@@ -6,14 +6,18 @@
 //   1: up to 2026-12-14.
 //   2: the grasp assist needs both finger pads to squeeze the object (RobotBody::fingers_squeeze);
 //      fingertips resting on an object's top no longer glue it to the hand.
+//   3: the grasp assist holds a long object (a pencil) as flat pads squeezing it leave it,
+//      square to the fingers (TaskConfig::grasp_assist_aligns on by default; 2026-12-22).
 namespace gendp::sim {
 
-inline constexpr int kTwinRevision = 2;
+inline constexpr int kTwinRevision = 3;
 
 // The oracles' revision: bumped whenever a change to an oracle changes the demonstrations it
 // records (what a policy does on a seed is unchanged). `gendp collect` writes both revisions
 // into every demonstration file (platform/episode_file.h, `gendp_provenance`).
 //   1: the oracles as of 2026-12-15 (files written before that day carry no provenance).
-inline constexpr int kOracleRevision = 1;
+//   2: the Insert Pencil oracle opens the fingers 7 cm before a grasp, not 3 cm
+//      (InsertPencilOracle::kOpenWidth; 2026-12-22).
+inline constexpr int kOracleRevision = 2;
 
 }  // namespace gendp::sim

@@ -60,16 +60,17 @@ TEST(OracleRollout, SameSeedGivesBitIdenticalEpisodeData) {
   }
 }
 
-// Demonstrations collected with the aligning pads (gendp collect --pads-align) say so.
-TEST(DemoProvenance, NamesTheAligningPadsExperiment) {
+// Twin revision 3's demonstrations carry the aligning pads by default and say nothing of them;
+// demonstrations made with the rule turned off (TaskConfig::grasp_assist_aligns) say so.
+TEST(DemoProvenance, NamesAligningPadsTurnedOff) {
   TaskConfig cfg;
   const std::string plain = demo_provenance("insert_pencil", cfg, 3, "oracle grasp mode 0");
-  cfg.grasp_assist_aligns = true;
-  const std::string aligned = demo_provenance("insert_pencil", cfg, 3, "oracle grasp mode 0");
+  cfg.grasp_assist_aligns = false;
+  const std::string off = demo_provenance("insert_pencil", cfg, 3, "oracle grasp mode 0");
   EXPECT_EQ(plain.find("aligning pads"), std::string::npos) << plain;
-  EXPECT_NE(aligned.find("twin revision " + std::to_string(kTwinRevision) + " with aligning pads"),
+  EXPECT_NE(off.find("twin revision " + std::to_string(kTwinRevision) + " without aligning pads"),
             std::string::npos)
-      << aligned;
+      << off;
 }
 
 TEST(OracleRollout, SuccessfulEpisodeRoundTripsThroughTheEpisodeFile) {

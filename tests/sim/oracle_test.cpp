@@ -246,12 +246,13 @@ TEST(GraspAssist, FingertipsOnThePencilsTopDoNotLiftIt) {
 
 // The grasp errors behind results/experiments/insert_pencil_wide_open/: the oracle's approach
 // (pre-grasp 10 cm above, its speeds) aimed 15 mm to either side of its grasp, across the
-// pencil's axis, as about half the policies' first grasps came down. With the oracle's 3 cm
-// opening (InsertPencilOracle::kOpenWidth) a fingertip lands on the pencil and nothing is
-// lifted; with 7 cm the pencil lies between the fingers, the close rolls it onto the centre line
-// and lifts it. But a hand also turned 30 degrees from the pencil's axis closes on it askew: the
-// grasp assist holds it at ~2 cm (the oracle's grasps: ~6 mm), the carried pose of the 7 cm
-// experiment's failed episodes (23 - 34 mm).
+// pencil's axis, as about half the policies' first grasps came down. With oracle revision 1's 3 cm
+// opening a fingertip lands on the pencil and nothing is lifted; with revision 2's 7 cm
+// (InsertPencilOracle::kOpenWidth) the pencil lies between the fingers, the close rolls it onto
+// the centre line and lifts it. But without the aligning pads (twin revision 2) a hand also
+// turned 30 degrees from the pencil's axis closes on it askew: the grasp assist holds it at ~2 cm
+// (the oracle's grasps: ~6 mm), the carried pose of the 7 cm experiment's failed episodes
+// (23 - 34 mm).
 // The oracle's grasp of `seed` (oracle_grasp_pose) turned by `yaw` about the vertical and moved
 // `across` along the closing direction, approached from 10 cm above at the oracle's speeds with
 // the fingers open to `width`, closed and lifted back. Returns whether the pencil was lifted
@@ -287,8 +288,10 @@ Eigen::Vector3d pencil_axis(InsertPencilTask& task) {
 
 TEST(Oracle, InsertPencilOpeningAgainstGraspErrors) {
   TaskConfig cfg;
+  cfg.grasp_assist_aligns = false;
   InsertPencilTask task(cfg);
-  constexpr double kWide = 0.07;
+  constexpr double kNarrow = 0.03, kWide = InsertPencilOracle::kOpenWidth;
+  static_assert(kWide == 0.07);
   for (const std::uint64_t seed : {100ull, 101ull, 102ull}) {
     Eigen::Isometry3d grasp;
     ASSERT_TRUE(oracle_grasp_pose(task, seed, &grasp)) << "seed " << seed;
@@ -299,7 +302,7 @@ TEST(Oracle, InsertPencilOpeningAgainstGraspErrors) {
     for (const double across : {-0.015, 0.015}) {
       const std::string at_case =
           "seed " + std::to_string(seed) + " across " + std::to_string(across);
-      EXPECT_FALSE(try_grasp(across, 0.0, InsertPencilOracle::kOpenWidth, &held)) << at_case;
+      EXPECT_FALSE(try_grasp(across, 0.0, kNarrow, &held)) << at_case;
       ASSERT_TRUE(try_grasp(across, 0.0, kWide, &held)) << at_case << " opening 7 cm";
       EXPECT_LT(held, 0.010) << at_case;
       // Centred between the fingers: the TCP's distance from the pencil's axis along the
@@ -310,22 +313,23 @@ TEST(Oracle, InsertPencilOpeningAgainstGraspErrors) {
       v -= v.dot(axis) * axis;
       EXPECT_LT(std::fabs(v.dot(tcp.linear().col(1))), 0.003) << at_case;
     }
-    ASSERT_TRUE(try_grasp(0.0, 0.0, InsertPencilOracle::kOpenWidth, &held)) << "seed " << seed;
+    ASSERT_TRUE(try_grasp(0.0, 0.0, kNarrow, &held)) << "seed " << seed;
     EXPECT_LT(held, 0.010) << "seed " << seed;
     ASSERT_TRUE(try_grasp(0.0, M_PI / 6, kWide, &held)) << "seed " << seed << " turned 30 deg";
     EXPECT_GT(held, 0.012) << "seed " << seed << ": the pencil should be held askew";
   }
 }
 
-// TaskConfig::grasp_assist_aligns: the hand turned 20-40 degrees from the pencil (and up to 15 mm
-// off its axis) closes on it with the fingers 7 cm open; the assist holds the pencil square to the
-// closing axis, as flat pads leave it, at the pencil's own thickness, and centred between the
-// fingers. Without the rule such grasps hold it askew (the test above).
+// TaskConfig::grasp_assist_aligns (on from twin revision 3): the hand turned 20-40 degrees from
+// the pencil (and up to 15 mm off its axis) closes on it with the fingers 7 cm open; the assist
+// holds the pencil square to the closing axis, as flat pads leave it, at the pencil's own
+// thickness, and centred between the fingers. Without the rule such grasps hold it askew (the
+// test above).
 TEST(GraspAssist, AlignedSqueezeHoldsAPencilSquareBetweenThePads) {
   TaskConfig cfg;
-  cfg.grasp_assist_aligns = true;
+  ASSERT_TRUE(cfg.grasp_assist_aligns) << "twin revision 3's default";
   InsertPencilTask task(cfg);
-  constexpr double kWide = 0.07;
+  constexpr double kWide = InsertPencilOracle::kOpenWidth;
   for (const std::uint64_t seed : {100ull, 101ull, 102ull}) {
     Eigen::Isometry3d grasp;
     ASSERT_TRUE(oracle_grasp_pose(task, seed, &grasp)) << "seed " << seed;
@@ -349,6 +353,39 @@ TEST(GraspAssist, AlignedSqueezeHoldsAPencilSquareBetweenThePads) {
       v -= v.dot(axis) * axis;
       EXPECT_LT(std::fabs(v.dot(tcp.linear().col(1))), 0.003) << at_case;
     }
+  }
+}
+
+// The rule's width guard: fingers already closer than the squared pencil's width squeeze something
+// narrower than its body, here its sharpened tip (the pads over the cone, the TCP 3 mm from the
+// graphite point, the hand square to the pencil). Squaring the pencil there would put its body
+// inside both fingers (a first version of the rule did; Bullet then threw the arm apart); it is
+// held as it lies, exactly as without the rule.
+TEST(GraspAssist, AlignedSqueezeHoldsATipGraspAsItLies) {
+  TaskConfig with_rule, without_rule;
+  without_rule.grasp_assist_aligns = false;
+  InsertPencilTask on(with_rule), off(without_rule);
+  for (const std::uint64_t seed : {100ull, 101ull, 102ull}) {
+    Eigen::Isometry3d grasp;
+    ASSERT_TRUE(oracle_grasp_pose(on, seed, &grasp)) << "seed " << seed;
+    on.reset(seed);
+    const Vec3& tip_local = on.pencil().pencil->tip_point;
+    const Eigen::Vector3d tip =
+        on.pencil_pose() * Eigen::Vector3d(tip_local[0], tip_local[1], tip_local[2]);
+    const Eigen::Vector3d axis = pencil_axis(on);
+    Eigen::Isometry3d at_tip = grasp;
+    at_tip.translation() += axis * (axis.dot(tip - grasp.translation()) - 0.003);
+    const double diameter = 2.0 * on.pencil().pencil->radius;
+    double held_on = 0.0, held_off = 0.0;
+    try_pencil_grasp(on, seed, at_tip, 0.0, 0.0, InsertPencilOracle::kOpenWidth, &held_on);
+    try_pencil_grasp(off, seed, at_tip, 0.0, 0.0, InsertPencilOracle::kOpenWidth, &held_off);
+    ASSERT_TRUE(on.robot().grasp_engaged()) << "seed " << seed << ": the tip was not gripped";
+    EXPECT_LT(held_on, diameter - 0.001) << "seed " << seed << ": not the guard's case";
+    EXPECT_EQ(held_on, held_off) << "seed " << seed;
+    EXPECT_TRUE(on.pencil_pose().matrix() == off.pencil_pose().matrix())
+        << "seed " << seed << "\n"
+        << on.pencil_pose().matrix() << "\n"
+        << off.pencil_pose().matrix();
   }
 }
 

@@ -56,7 +56,6 @@ struct CollectArgs {
   std::string task = "hang_mug", split = "train", fixture = "train", out, shard = "0/1";
   std::int64_t episodes = 200, seed_start = 0, traces = 0;
   bool no_images = false;
-  bool pads_align = false;
   std::string takeover_policy;
   int takeover_delay_max = 120, threads = 0;
   std::string takeover_at_step;  // "A:B", empty: the delay after the lift
@@ -106,7 +105,6 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
   sim::TaskConfig twin;
   twin.split = a.split;
   twin.fixture = a.fixture;
-  twin.grasp_assist_aligns = a.pads_align;
   twin.robot_urdf = tc.field.robot.urdf;
   sim::PolicyRolloutOptions opt;
   opt.record_takeover = true;
@@ -175,7 +173,6 @@ void run_collect(const CollectArgs& a) {
   sim::TaskConfig cfg;
   cfg.split = a.split;
   cfg.fixture = a.fixture;
-  cfg.grasp_assist_aligns = a.pads_align;
   sim::RolloutOptions opt;
   opt.record_images = !a.no_images;
   opt.action_noise = a.noise;
@@ -243,10 +240,6 @@ void register_collect_command(CLI::App& app) {
   cmd->add_option("--split", args->split, "instance split: train or test");
   cmd->add_option("--fixture", args->fixture,
                   "mug tree / sharpener: train (the paper's fixed fixture) or test (held out)");
-  cmd->add_flag(
-      "--pads-align", args->pads_align,
-      "experiment (not twin revision 2): the grasp assist holds a long object (a pencil) as flat "
-      "pads squeezing it leave it, square to the fingers (TaskConfig::grasp_assist_aligns)");
   cmd->add_option("--episodes", args->episodes, "number of seeds to run (before sharding)");
   cmd->add_option("--seed-start", args->seed_start, "first seed");
   cmd->add_option("--out", args->out, "output folder (created if missing)");

@@ -40,7 +40,6 @@ struct EvalArgs {
   std::int64_t episodes = 50, seed_start = 100000;
   int videos = 3, traces = 3, threads = 0, video_view = 2, stop_on_success = 0, action_steps = 0;
   int oracle_takeover = -1, oracle_takeover_at_step = -1;
-  bool pads_align = false;
   std::vector<std::string> overrides;
 };
 
@@ -94,7 +93,6 @@ void run_eval(const EvalArgs& a) {
   sim::TaskConfig twin;
   twin.split = a.split;
   twin.fixture = a.fixture;  // validated with the rest of the twin's config by the task
-  twin.grasp_assist_aligns = a.pads_align;
   twin.robot_urdf = tc.field.robot.urdf;
   sim::PolicyRolloutOptions opt;
   opt.video_view = a.videos > 0 ? a.video_view : -1;
@@ -214,7 +212,7 @@ void run_eval(const EvalArgs& a) {
                                  {"fixture", a.fixture},
                                  {"backbone", label},
                                  {"twin_revision", sim::kTwinRevision},
-                                 {"grasp_assist_aligns", a.pads_align},
+                                 {"grasp_assist_aligns", twin.grasp_assist_aligns},
                                  {"seed_start", a.seed_start},
                                  {"episodes_requested", a.episodes},
                                  {"shard", a.shard},
@@ -250,8 +248,7 @@ void run_eval(const EvalArgs& a) {
   std::ofstream md(fs::path(a.out) / "eval.md");
   char line[512];
   md << "# Evaluation: " << task << ", " << a.split << " instances, " << a.fixture
-     << " fixture (twin revision " << sim::kTwinRevision
-     << (a.pads_align ? ", with aligning pads" : "") << ")\n\n";
+     << " fixture (twin revision " << sim::kTwinRevision << ")\n\n";
   md << "Policy `" << a.policy << "`, backbone **" << label << "**, seeds " << a.seed_start << " - "
      << (a.seed_start + a.episodes - 1) << " (shard " << a.shard << "); " << sampler << ", "
      << tc.policy.n_action_steps << " of each chunk's " << tc.policy.horizon << " actions executed"
@@ -339,10 +336,6 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--fixture", a->fixture,
                   "Mug tree / sharpener: train (the paper's fixed fixture) or test (held out)")
       ->capture_default_str();
-  cmd->add_flag(
-      "--pads-align", a->pads_align,
-      "experiment (not twin revision 2): the grasp assist holds a long object (a pencil) as flat "
-      "pads squeezing it leave it, square to the fingers (TaskConfig::grasp_assist_aligns)");
   cmd->add_option("--episodes", a->episodes, "Number of seeds")->capture_default_str();
   cmd->add_option("--seed-start", a->seed_start,
                   "First seed (demonstrations use seeds from 0: keep them apart)")
