@@ -129,8 +129,8 @@ TEST(PolicyTakeover, InsertPencilHasOneToo) {
   EXPECT_EQ(ep.demo.frames, ep.steps - ep.takeover_step);
   const auto& before = ep.trace[static_cast<std::size_t>(ep.takeover_step - 1)];
   // The rise is counted from the pencil's height at reset; the trace's first row is after the
-  // first step, when the pencil may have settled a little (twin revision 3, this seed: the
-  // takeover came 49.2 mm above that row).
+  // first step, when the pencil may have settled a little (the previous bundled policy on twin
+  // revision 3: the takeover came 49.2 mm above that row, 50 mm above the reset height).
   EXPECT_GT(before[6], ep.trace.front()[6] + sim::kTakeoverRiseM - 0.0015);
   EXPECT_TRUE(ep.success);
 }
