@@ -63,6 +63,7 @@ ArmController::ArmController(PhysicsScene& scene, RobotBody& robot, const std::s
   ik.max_iterations = config_.ik_max_iterations;
   ik.position_tolerance = config_.ik_position_tolerance;
   ik.rotation_tolerance = config_.ik_rotation_tolerance;
+  ik.restarts = config_.ik_restarts;
   ik_ = std::make_unique<InverseKinematics>(*model_, config_.tcp_link, ik);
   for (const std::string& joint : robot_.arm_joint_names()) {
     const int p = model_->find_position(joint);

@@ -16,7 +16,8 @@
 // Errors: the constructor throws InitError for an unknown TCP link or a URDF the kinematic
 // model rejects. apply() never throws: a non-finite action is ignored (the previous target is
 // held) and counted in rejected_actions(); an IK tick that does not converge still commands its
-// best (joint-limit clamped) solution and is counted in ik_misses().
+// best (joint-limit clamped) solution from the previous tick's basin (no IK restarts) and is
+// counted in ik_misses().
 #include <Eigen/Geometry>
 #include <array>
 #include <memory>
@@ -43,6 +44,11 @@ struct ArmControllerConfig {
   int ik_max_iterations = 100;
   double ik_position_tolerance = 1e-4;  // m
   double ik_rotation_tolerance = 1e-3;  // rad
+  // IK restarts (IkConfig::restarts) per tick. 0 (twin revision 4): a tracking controller stays
+  // in the basin of the previous tick's solution. A restart converges in another basin, and the
+  // tick commands that configuration 20 ms later: Insert Pencil eval seed 100003, the pencil in
+  // the hole and the wrist at a limit, jumped a joint 5.4 rad in one tick and threw the arm.
+  int ik_restarts = 0;
   // The gripper is symmetric under a half-turn about the TCP z (core/gripper_symmetry.h):
   // track whichever of a target and its half-turn is nearer the previous target.
   bool symmetric_gripper = true;

@@ -268,6 +268,7 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
     if (recording && oracle.finished()) break;  // a demonstration ends where the oracle's do
   }
   ep.steps = task.steps_taken();
+  ep.ik_misses = task.controller().ik_misses();
   ep.success = task.success();
   if (oracle && options_.record_takeover && cameras_.recorded_frames() != ep.demo.frames) {
     throw InitError("sim::PolicyRollout: recorded frames differ from the takeover's steps");

@@ -83,6 +83,7 @@ struct PolicyEpisode {
   int steps = 0;
   int chunks = 0;
   int failed_steps = 0;  // perception or policy errors (the arm held)
+  int ik_misses = 0;     // 50 Hz ticks whose IK did not converge (a target out of reach)
   std::string first_error;
   StageTimes times;
   // Per step, after it (sim/episode_trace.h; failure analysis: where the object went; a few KB

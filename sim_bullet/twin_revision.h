@@ -8,9 +8,13 @@
 //      fingertips resting on an object's top no longer glue it to the hand.
 //   3: the grasp assist holds a long object (a pencil) as flat pads squeezing it leave it,
 //      square to the fingers (TaskConfig::grasp_assist_aligns on by default; 2026-12-22).
+//   4: the arm controller's IK does not restart out of the previous tick's basin
+//      (ArmControllerConfig::ik_restarts 0): a target the wrist cannot reach stalls the arm at
+//      the limit instead of jumping a joint by radians in one tick and throwing the arm
+//      (the "object left the table" blow-ups of Insert Pencil; 2026-12-22).
 namespace gendp::sim {
 
-inline constexpr int kTwinRevision = 3;
+inline constexpr int kTwinRevision = 4;
 
 // The oracles' revision: bumped whenever a change to an oracle changes the demonstrations it
 // records (what a policy does on a seed is unchanged). `gendp collect` writes both revisions

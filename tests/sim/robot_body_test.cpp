@@ -89,6 +89,40 @@ TEST(ArmController, AHalfTurnedTargetDoesNotSpinTheWrist) {
   }
 }
 
+// A target the wrist cannot follow (the TCP turned about its z past joint 7's range) stalls the
+// arm at the limit; it does not jump the arm into another IK solution within a tick (twin
+// revision 4). The revision-3 controller (IK restarts) does, for the same targets.
+TEST(ArmController, ATargetPastTheWristLimitDoesNotJumpTheArm) {
+  for (const int restarts : {0, 4}) {
+    ArmControllerConfig cc;
+    cc.symmetric_gripper = false;  // a literal target: no half-turn folding
+    cc.ik_restarts = restarts;
+    Rig rig(250.0, cc);
+    const Eigen::Isometry3d start = rig.controller->tcp_pose();
+    std::vector<double> q = rig.robot->arm_positions();
+    double worst = 0.0;      // largest change of one joint over one policy step (rad)
+    double worst_tcp = 0.0;  // largest TCP displacement over one policy step (m)
+    Eigen::Vector3d tcp = start.translation();
+    for (int k = 1; k <= 70; ++k) {  // 0.1 rad a step: 7 rad, past joint 7's 5.8 rad range
+      const Eigen::Matrix3d r =
+          start.linear() * Eigen::AngleAxisd(0.1 * k, Eigen::Vector3d::UnitZ());
+      rig.controller->apply(make_action(start.translation(), r, 0.04));
+      const std::vector<double> now = rig.robot->arm_positions();
+      for (int j = 0; j < 7; ++j) worst = std::max(worst, std::fabs(now[j] - q[j]));
+      q = now;
+      const Eigen::Vector3d tcp_now = rig.controller->tcp_pose().translation();
+      worst_tcp = std::max(worst_tcp, (tcp_now - tcp).norm());
+      tcp = tcp_now;
+    }
+    if (restarts == 0) {
+      EXPECT_LT(worst, 0.3);
+      EXPECT_LT(worst_tcp, 0.03);
+    } else {
+      EXPECT_GT(worst, 1.0);
+    }
+  }
+}
+
 // Bullet's multibody (COM frames, principal axes) against core/robot_model's URDF-frame FK:
 // two independent code paths must agree on every link pose.
 TEST(RobotBody, LinkPosesMatchTheKinematicModel) {

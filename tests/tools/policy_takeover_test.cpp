@@ -123,8 +123,13 @@ TEST(PolicyTakeover, InsertPencilHasOneToo) {
   opt.oracle_takeover = 0;
   opt.record_takeover = true;
   Rollout r("insert_pencil", opt);
-  const sim::PolicyEpisode ep = r.rollout->run(300001);
+  // Seed 300002, not 300001: on 300001 the policy's grasp leaves the pencil turned so that
+  // the oracle's insertion needs joint 7 past its limit. Twin revision 3 got there through an
+  // IK restart that threw the arm 0.2 - 0.34 m a step; on revision 4 the wrist stalls at the
+  // limit (1760 IK misses) and the pencil never reaches the hole.
+  const sim::PolicyEpisode ep = r.rollout->run(300002);
   ASSERT_GE(ep.takeover_step, 1) << "the policy never lifted the pencil on this seed";
+  EXPECT_EQ(ep.ik_misses, 0);
   ep.demo.validate("takeover demo");
   EXPECT_EQ(ep.demo.frames, ep.steps - ep.takeover_step);
   const auto& before = ep.trace[static_cast<std::size_t>(ep.takeover_step - 1)];

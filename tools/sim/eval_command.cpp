@@ -113,7 +113,7 @@ void run_eval(const EvalArgs& a) {
   int left_table = 0;
   sim::StageTimes all;
   std::vector<double> fields_ms, policy_ms;
-  std::int64_t successes = 0, runs = 0, failed_steps = 0;
+  std::int64_t successes = 0, runs = 0, failed_steps = 0, ik_misses = 0;
   // The criterion held at some step: how the authors' code scores (the maximum of the per-step
   // reward over the episode, GenDP's MultiStepWrapper); the spec and the paper's text judge the
   // final state, which `successes` counts.
@@ -128,6 +128,7 @@ void run_eval(const EvalArgs& a) {
     successes += ep.success ? 1 : 0;
     met_any_step += ep.first_success_step >= 0 ? 1 : 0;
     failed_steps += ep.failed_steps;
+    ik_misses += ep.ik_misses;
     const sim::EpisodeSummary summary = sim::summarize_episode(ep.trace);
     ++outcomes[sim::outcome_name(summary.outcome)];
     left_table += summary.left_table ? 1 : 0;
@@ -191,6 +192,7 @@ void run_eval(const EvalArgs& a) {
                         {"steps", ep.steps},
                         {"chunks", ep.chunks},
                         {"failed_steps", ep.failed_steps},
+                        {"ik_misses", ep.ik_misses},
                         {"first_error", ep.first_error},
                         {"video", video},
                         {"trace", trace}});
@@ -224,6 +226,7 @@ void run_eval(const EvalArgs& a) {
                                  {"met_any_step_rate", w_any.rate},
                                  {"met_any_step_wilson95", {w_any.low, w_any.high}},
                                  {"failed_steps", failed_steps},
+                                 {"ik_misses", ik_misses},
                                  {"per_instance", instances},
                                  {"latency",
                                   {{"features", stage(all.features)},
@@ -268,9 +271,11 @@ void run_eval(const EvalArgs& a) {
   }
   std::snprintf(line, sizeof line,
                 "**Success: %lld / %lld = %.1f %%** (95 %% Wilson interval %.1f - %.1f %%); "
-                "%lld failed steps; wall time %.0f s.\n\n",
+                "%lld failed steps; %lld 50 Hz ticks whose IK did not converge (targets out of "
+                "the arm's reach); wall time %.0f s.\n\n",
                 static_cast<long long>(successes), static_cast<long long>(runs), 100 * w.rate,
-                100 * w.low, 100 * w.high, static_cast<long long>(failed_steps), wall_s);
+                100 * w.low, 100 * w.high, static_cast<long long>(failed_steps),
+                static_cast<long long>(ik_misses), wall_s);
   md << line;
   std::snprintf(line, sizeof line,
                 "Criterion met at some step: %lld / %lld = %.1f %% (%.1f - %.1f %%), the way "
