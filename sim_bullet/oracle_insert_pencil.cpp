@@ -1,7 +1,10 @@
 #include "sim_bullet/oracle_insert_pencil.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace gendp::sim {
 
@@ -39,20 +42,37 @@ InsertPencilOracle::InsertPencilOracle(InsertPencilTask& task, int grasp_mode)
   const double turn = std::atan2(into_hole.y(), into_hole.x()) - std::atan2(axis_w.y(), axis_w.x());
   insert_rotation_ = yaw_rotation(turn) * pencil0.linear();
 
+  // Two grasps (closing either way across the pencil), each turning the pencil into the hole
+  // the short or the long way round. Revision 2 took the grasp with the smaller wrist turn from
+  // home, the short way; that one still, unless it brings the wrist (joint 7) within
+  // kWristMarginRad of a limit on the way, then the first of the others (other grasp short,
+  // first grasp long, other long) that does not, else the one with the most room (oracle
+  // revision 3).
   const double home_yaw = tcp_yaw(task_.controller().tcp_pose().linear());
-  double best_cost = 1e9;
-  for (double sign : {1.0, -1.0}) {
-    Eigen::Isometry3d g = Eigen::Isometry3d::Identity();
-    g.linear() = top_down_rotation(sign * closing);
+  std::array<Eigen::Isometry3d, 2> grasps;
+  std::array<double, 2> cost{};
+  for (int k = 0; k < 2; ++k) {
+    Eigen::Isometry3d& g = grasps[k];
+    g = Eigen::Isometry3d::Identity();
+    g.linear() = top_down_rotation((k == 0 ? 1.0 : -1.0) * closing);
     g.translation() = g_w;
     const Eigen::Matrix3d r_at_insert =
         insert_rotation_ * pencil0.linear().transpose() * g.linear();
-    const double cost = std::max(std::fabs(wrap_angle(tcp_yaw(g.linear()) - home_yaw)),
-                                 std::fabs(wrap_angle(tcp_yaw(r_at_insert) - home_yaw)));
-    if (cost < best_cost) {
-      best_cost = cost;
-      grasp_tcp_ = g;
+    cost[k] = std::max(std::fabs(wrap_angle(tcp_yaw(g.linear()) - home_yaw)),
+                       std::fabs(wrap_angle(tcp_yaw(r_at_insert) - home_yaw)));
+  }
+  const int first = cost[1] < cost[0] ? 1 : 0;
+  double best_room = -2.0;
+  for (const auto& [k, long_way] : {std::pair{first, false}, std::pair{1 - first, false},
+                                    std::pair{first, true}, std::pair{1 - first, true}}) {
+    pencil_in_tcp_ = grasps[k].inverse() * pencil0;
+    const double room = planned_wrist_room(grasps[k], long_way);
+    if (room > best_room) {
+      best_room = room;
+      grasp_tcp_ = grasps[k];
+      long_way_ = long_way;
     }
+    if (room >= kWristMarginRad) break;
   }
   pencil_in_tcp_ = grasp_tcp_.inverse() * pencil0;
   motion_.reset(task_.controller().tcp_pose(), task_.robot().gripper_width());
@@ -96,6 +116,65 @@ void InsertPencilOracle::take_over_grasping() {
 void InsertPencilOracle::enter(Phase p) {
   phase_ = p;
   phase_steps_ = 0;
+}
+
+std::array<Eigen::Isometry3d, 2> InsertPencilOracle::long_way_waypoints(
+    const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) {
+  // The rotation from -> to the short way is `angle` about `axis`; the long way is angle - 2 pi
+  // about the same axis, in thirds (each under pi, so the motion's slerps keep its direction).
+  const Eigen::AngleAxisd short_way(to.linear() * from.linear().transpose());
+  const double long_angle = short_way.angle() - 2.0 * M_PI;
+  std::array<Eigen::Isometry3d, 2> w;
+  for (int i = 0; i < 2; ++i) {
+    const double a = (i + 1) / 3.0;
+    w[i] = Eigen::Isometry3d::Identity();
+    w[i].linear() = Eigen::AngleAxisd(a * long_angle, short_way.axis()) * from.linear();
+    w[i].translation() = (1.0 - a) * from.translation() + a * to.translation();
+  }
+  return w;
+}
+
+double InsertPencilOracle::planned_wrist_room(const Eigen::Isometry3d& grasp, bool long_way) {
+  auto lifted = [](Eigen::Isometry3d t, double dz) {
+    t.translation().z() += dz;
+    return t;
+  };
+  const SharpenerKeyFrames& hole = *task_.sharpener().sharpener;
+  const Eigen::Isometry3d lift = lifted(grasp, 0.12);
+  const Eigen::Isometry3d above = tcp_for_pencil(lifted(pencil_at_depth(-0.04), 0.05));
+  std::vector<Eigen::Isometry3d> path = {lifted(grasp, 0.10), grasp, lift};
+  if (long_way) {
+    for (const Eigen::Isometry3d& w : long_way_waypoints(lift, above)) path.push_back(w);
+  }
+  path.push_back(above);
+  path.push_back(tcp_for_pencil(pencil_at_depth(-0.04)));
+  path.push_back(tcp_for_pencil(pencil_at_depth(std::max(0.01, hole.hole_depth - 0.008))));
+
+  // The controller's IK chained along the path as the arm tracks it (every 0.1 rad / 2 cm).
+  ArmController& arm = task_.controller();
+  const std::vector<double>& lower = task_.robot().arm_lower_limits();
+  const std::vector<double>& upper = task_.robot().arm_upper_limits();
+  const std::size_t wrist = lower.size() - 1;
+  std::vector<double> q = task_.robot().arm_positions(), next;
+  Eigen::Isometry3d at = arm.tcp_pose();
+  double room = upper[wrist] - lower[wrist];
+  for (const Eigen::Isometry3d& goal : path) {
+    const Eigen::Quaterniond q0(at.linear()), q1(goal.linear());
+    const int n =
+        1 + static_cast<int>(std::max(q0.angularDistance(q1) / 0.1,
+                                      (goal.translation() - at.translation()).norm() / 0.02));
+    for (int i = 1; i <= n; ++i) {
+      const double a = static_cast<double>(i) / n;
+      Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+      t.linear() = q0.slerp(a, q1).toRotationMatrix();
+      t.translation() = (1.0 - a) * at.translation() + a * goal.translation();
+      if (!arm.solve_ik(t, q, next)) return -1.0;  // stalls at a limit on the way
+      q = next;
+      room = std::min({room, q[wrist] - lower[wrist], upper[wrist] - q[wrist]});
+    }
+    at = goal;
+  }
+  return room;
 }
 
 Eigen::Isometry3d InsertPencilOracle::tcp_for_pencil(const Eigen::Isometry3d& pencil) const {
@@ -185,12 +264,19 @@ Action10 InsertPencilOracle::next_action() {
     case Phase::kLift:
       if (motion_.step_towards(goal_, 0.12, 1.0, kDt)) enter(Phase::kAbovePreInsert);
       break;
-    case Phase::kAbovePreInsert:
-      if (motion_.step_towards(tcp_for_pencil(lifted(pencil_at_depth(-0.04), 0.05)), 0.2, 1.0,
-                               kDt)) {
+    case Phase::kAbovePreInsert: {
+      const Eigen::Isometry3d above = tcp_for_pencil(lifted(pencil_at_depth(-0.04), 0.05));
+      if (long_way_ && phase_steps_ == 1) {
+        turn_waypoints_ = long_way_waypoints(motion_.command(), above);
+        next_waypoint_ = 0;
+      }
+      if (long_way_ && next_waypoint_ < 2) {
+        if (motion_.step_towards(turn_waypoints_[next_waypoint_], 0.2, 1.0, kDt)) ++next_waypoint_;
+      } else if (motion_.step_towards(above, 0.2, 1.0, kDt)) {
         enter(Phase::kPreInsert);
       }
       break;
+    }
     case Phase::kPreInsert:
       if (motion_.step_towards(tcp_for_pencil(pencil_at_depth(-0.04)), 0.06, 0.5, kDt)) {
         enter(Phase::kInsert);

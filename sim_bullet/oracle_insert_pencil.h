@@ -12,6 +12,7 @@
 // from the fingers' contacts (and the robot's grasp assist, which only engages when both
 // fingers touch the pencil).
 #include <Eigen/Geometry>
+#include <array>
 
 #include "sim_bullet/oracle_motion.h"
 #include "sim_bullet/task_insert_pencil.h"
@@ -28,6 +29,11 @@ class InsertPencilOracle {
   // (results/experiments/insert_pencil_wide_open/), which the aligning pads of twin revision 3
   // square (results/experiments/insert_pencil_aligning_pads/).
   static constexpr double kOpenWidth = 0.07;
+  // Room the planned grasp and turn leave the wrist (joint 7) at its limits all the way into
+  // the hole, where one of them allows it (oracle revision 3). Revision 2 ran demonstrations up
+  // to joint 7's limit (2.899 of 2.8973 rad), and the policies, a little off, drove the arm
+  // against it in 23 of 100 evaluation episodes (twin revision 4, where the arm stalls there).
+  static constexpr double kWristMarginRad = 0.4;
   InsertPencilOracle(InsertPencilTask& task, int grasp_mode);
 
   // Carry on from the current state with the pencil in the hand (a policy's grasp, for the
@@ -70,6 +76,13 @@ class InsertPencilOracle {
   void enter(Phase p);
   Eigen::Isometry3d tcp_for_pencil(const Eigen::Isometry3d& pencil) const;
   Eigen::Isometry3d pencil_at_depth(double depth) const;  // tip `depth` inside the opening
+  // The least distance of joint 7 to its limits along the oracle's path from the arm's joints
+  // now through the pre-grasp, the grasp, the lift, the turn (`long_way`: the long way round)
+  // and into the hole, with the pencil held as pencil_in_tcp_; -1 where the IK stalls.
+  double planned_wrist_room(const Eigen::Isometry3d& grasp, bool long_way);
+  // Two poses a third and two thirds of the way from `from` to `to`, turning the long way.
+  static std::array<Eigen::Isometry3d, 2> long_way_waypoints(const Eigen::Isometry3d& from,
+                                                             const Eigen::Isometry3d& to);
 
   InsertPencilTask& task_;
   int mode_;
@@ -80,6 +93,9 @@ class InsertPencilOracle {
   Eigen::Isometry3d grasp_tcp_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d pencil_in_tcp_ = Eigen::Isometry3d::Identity();
   Eigen::Matrix3d insert_rotation_ = Eigen::Matrix3d::Identity();  // pencil, when inserted
+  bool long_way_ = false;  // turn the pencil the long way round (through turn_waypoints_)
+  std::array<Eigen::Isometry3d, 2> turn_waypoints_{};
+  int next_waypoint_ = 0;
 };
 
 }  // namespace gendp::sim

@@ -22,6 +22,9 @@ inline constexpr int kTwinRevision = 4;
 //   1: the oracles as of 2026-12-15 (files written before that day carry no provenance).
 //   2: the Insert Pencil oracle opens the fingers 7 cm before a grasp, not 3 cm
 //      (InsertPencilOracle::kOpenWidth; 2026-12-22).
-inline constexpr int kOracleRevision = 2;
+//   3: the Insert Pencil oracle plans its grasp (either way across the pencil) and its turn
+//      into the hole (the short or the long way round) to keep joint 7 at least 0.4 rad from
+//      its limits where it can (InsertPencilOracle::kWristMarginRad; 2026-12-22).
+inline constexpr int kOracleRevision = 3;
 
 }  // namespace gendp::sim

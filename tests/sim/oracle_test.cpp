@@ -2,6 +2,7 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include <algorithm>
 #include <initializer_list>
 #include <string>
 #include <utility>
@@ -86,6 +87,31 @@ TEST(Oracle, InsertPencilSucceedsOnTrainAndTestInstances) {
   EXPECT_GE(ok, runs - 1) << ok << "/" << runs;
   EXPECT_GT(engaged, 0);
   RecordProperty("insert_pencil_success", std::to_string(ok) + "/" + std::to_string(runs));
+}
+
+// Oracle revision 3 plans its grasp and its turn into the hole to keep the wrist (joint 7)
+// kWristMarginRad off its limits. On these train seeds revision 2 ran joint 7 to 2.898 of its
+// 2.8973 rad (1, 4, 19, 26) or to -2.897 (39): policies trained on that, a little off, drove
+// the arm against the limit, where twin revision 4 stalls it.
+TEST(Oracle, InsertPencilKeepsTheWristOffItsLimits) {
+  TaskConfig cfg;
+  InsertPencilTask task(cfg);
+  for (const std::uint64_t seed : {1, 4, 19, 26, 39}) {
+    task.reset(seed);
+    const double lower = task.robot().arm_lower_limits()[6];
+    const double upper = task.robot().arm_upper_limits()[6];
+    InsertPencilOracle oracle(task, static_cast<int>(seed % InsertPencilOracle::kNumGraspModes));
+    double room = upper - lower;
+    while (!task.done() && !oracle.finished()) {
+      task.step(oracle.next_action());
+      const double q7 = task.robot().arm_positions()[6];
+      room = std::min({room, q7 - lower, upper - q7});
+    }
+    EXPECT_TRUE(task.success()) << "seed " << seed;
+    EXPECT_EQ(task.controller().ik_misses(), 0) << "seed " << seed;
+    // The plan's margin less the arm's tracking lag.
+    EXPECT_GT(room, InsertPencilOracle::kWristMarginRad - 0.05) << "seed " << seed;
+  }
 }
 
 // The fixture is the train tree on both splits (the paper's protocol). Regression: on these
@@ -252,7 +278,9 @@ TEST(GraspAssist, FingertipsOnThePencilsTopDoNotLiftIt) {
 // the centre line and lifts it. But without the aligning pads (twin revision 2) a hand also
 // turned 30 degrees from the pencil's axis closes on it askew: the grasp assist holds it at ~2 cm
 // (the oracle's grasps: ~6 mm), the carried pose of the 7 cm experiment's failed episodes
-// (23 - 34 mm).
+// (23 - 34 mm). Seeds 101, 102, 104: on seed 100, whose grasp oracle revision 3 turned half a
+// turn to spare the wrist, the 3 cm opening also catches the pencil 15 - 17 mm off (the
+// fingertip's edge pushes it in), so "a fingertip lands on it" is typical, not a rule.
 // The oracle's grasp of `seed` (oracle_grasp_pose) turned by `yaw` about the vertical and moved
 // `across` along the closing direction, approached from 10 cm above at the oracle's speeds with
 // the fingers open to `width`, closed and lifted back. Returns whether the pencil was lifted
@@ -292,7 +320,7 @@ TEST(Oracle, InsertPencilOpeningAgainstGraspErrors) {
   InsertPencilTask task(cfg);
   constexpr double kNarrow = 0.03, kWide = InsertPencilOracle::kOpenWidth;
   static_assert(kWide == 0.07);
-  for (const std::uint64_t seed : {100ull, 101ull, 102ull}) {
+  for (const std::uint64_t seed : {101ull, 102ull, 104ull}) {
     Eigen::Isometry3d grasp;
     ASSERT_TRUE(oracle_grasp_pose(task, seed, &grasp)) << "seed " << seed;
     const auto try_grasp = [&](double across, double yaw, double width, double* held_width) {
