@@ -66,7 +66,12 @@ InsertPencilOracle::InsertPencilOracle(InsertPencilTask& task, int grasp_mode)
   for (const auto& [k, long_way] : {std::pair{first, false}, std::pair{1 - first, false},
                                     std::pair{first, true}, std::pair{1 - first, true}}) {
     pencil_in_tcp_ = grasps[k].inverse() * pencil0;
-    const double room = planned_wrist_room(grasps[k], long_way);
+    Eigen::Isometry3d pre_grasp = grasps[k], lift = grasps[k];
+    pre_grasp.translation().z() += 0.10;
+    lift.translation().z() += 0.12;
+    std::vector<Eigen::Isometry3d> path = {pre_grasp, grasps[k], lift};
+    for (const Eigen::Isometry3d& p : path_into_hole(lift, long_way)) path.push_back(p);
+    const double room = wrist_room_along(path);
     if (room > best_room) {
       best_room = room;
       grasp_tcp_ = grasps[k];
@@ -102,6 +107,13 @@ void InsertPencilOracle::take_over_holding(double lift_m) {
   const Eigen::Vector3d level = Eigen::Vector3d(into.x(), into.y(), 0.0).normalized();
   insert_rotation_ =
       Eigen::Quaterniond::FromTwoVectors(axis, level).toRotationMatrix() * pencil.linear();
+  // The short way round unless it brings the wrist nearer its limits than the long way does
+  // and closer than kWristMarginRad (the grasp is the policy's now).
+  long_way_ = false;
+  const double short_room = wrist_room_along(path_into_hole(tcp, false));
+  if (short_room < kWristMarginRad && wrist_room_along(path_into_hole(tcp, true)) > short_room) {
+    long_way_ = true;
+  }
   enter(start_holding_takeover(motion_, tcp, lift_m, goal_) ? Phase::kLift
                                                             : Phase::kAbovePreInsert);
 }
@@ -134,23 +146,24 @@ std::array<Eigen::Isometry3d, 2> InsertPencilOracle::long_way_waypoints(
   return w;
 }
 
-double InsertPencilOracle::planned_wrist_room(const Eigen::Isometry3d& grasp, bool long_way) {
-  auto lifted = [](Eigen::Isometry3d t, double dz) {
-    t.translation().z() += dz;
-    return t;
-  };
+std::vector<Eigen::Isometry3d> InsertPencilOracle::path_into_hole(const Eigen::Isometry3d& from,
+                                                                  bool long_way) const {
   const SharpenerKeyFrames& hole = *task_.sharpener().sharpener;
-  const Eigen::Isometry3d lift = lifted(grasp, 0.12);
-  const Eigen::Isometry3d above = tcp_for_pencil(lifted(pencil_at_depth(-0.04), 0.05));
-  std::vector<Eigen::Isometry3d> path = {lifted(grasp, 0.10), grasp, lift};
+  Eigen::Isometry3d above = tcp_for_pencil(pencil_at_depth(-0.04));
+  above.translation().z() += 0.05;
+  std::vector<Eigen::Isometry3d> path;
   if (long_way) {
-    for (const Eigen::Isometry3d& w : long_way_waypoints(lift, above)) path.push_back(w);
+    for (const Eigen::Isometry3d& w : long_way_waypoints(from, above)) path.push_back(w);
   }
   path.push_back(above);
   path.push_back(tcp_for_pencil(pencil_at_depth(-0.04)));
   path.push_back(tcp_for_pencil(pencil_at_depth(std::max(0.01, hole.hole_depth - 0.008))));
+  return path;
+}
 
-  // The controller's IK chained along the path as the arm tracks it (every 0.1 rad / 2 cm).
+double InsertPencilOracle::wrist_room_along(const std::vector<Eigen::Isometry3d>& path) {
+  // The controller's IK chained along the path as the arm tracks it (every 0.1 rad / 2 cm),
+  // from the arm's joints now.
   ArmController& arm = task_.controller();
   const std::vector<double>& lower = task_.robot().arm_lower_limits();
   const std::vector<double>& upper = task_.robot().arm_upper_limits();

@@ -13,6 +13,7 @@
 // fingers touch the pencil).
 #include <Eigen/Geometry>
 #include <array>
+#include <vector>
 
 #include "sim_bullet/oracle_motion.h"
 #include "sim_bullet/task_insert_pencil.h"
@@ -76,10 +77,13 @@ class InsertPencilOracle {
   void enter(Phase p);
   Eigen::Isometry3d tcp_for_pencil(const Eigen::Isometry3d& pencil) const;
   Eigen::Isometry3d pencil_at_depth(double depth) const;  // tip `depth` inside the opening
-  // The least distance of joint 7 to its limits along the oracle's path from the arm's joints
-  // now through the pre-grasp, the grasp, the lift, the turn (`long_way`: the long way round)
-  // and into the hole, with the pencil held as pencil_in_tcp_; -1 where the IK stalls.
-  double planned_wrist_room(const Eigen::Isometry3d& grasp, bool long_way);
+  // The TCP poses from `from` (the pencil lifted in the hand, held as pencil_in_tcp_) to the
+  // pencil in the hole: the turn (`long_way`: two waypoints the long way round), above the
+  // opening, in front of it, inside.
+  std::vector<Eigen::Isometry3d> path_into_hole(const Eigen::Isometry3d& from, bool long_way) const;
+  // The least distance of joint 7 to its limits along `path` from the arm's joints now (the
+  // controller's IK chained as the arm tracks it); -1 where the IK stalls on the way.
+  double wrist_room_along(const std::vector<Eigen::Isometry3d>& path);
   // Two poses a third and two thirds of the way from `from` to `to`, turning the long way.
   static std::array<Eigen::Isometry3d, 2> long_way_waypoints(const Eigen::Isometry3d& from,
                                                              const Eigen::Isometry3d& to);
