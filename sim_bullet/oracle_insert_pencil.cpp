@@ -14,6 +14,14 @@ constexpr double kDt = 1.0 / kPolicyHz;
 // Grasp point per mode: this fraction of the graspable half length from the body's centre
 // towards the eraser.
 constexpr double kTowardsEraser[InsertPencilOracle::kNumGraspModes] = {0.3, 0.5, 0.65};
+// The path's heights and depths, shared by the motion (next_action) and its plan.
+constexpr double kPreGraspAboveM = 0.10;    // the pre-grasp pose above the grasp
+constexpr double kLiftM = 0.12;             // the lift after the grasp
+constexpr double kAboveOpeningM = 0.05;     // the turn ends this far above the pre-insert pose
+constexpr double kPreInsertDepthM = -0.04;  // the tip 4 cm outside the opening
+double insert_depth(const SharpenerKeyFrames& hole) {
+  return std::max(0.01, hole.hole_depth - 0.008);
+}
 
 Eigen::Vector3d vec(const Vec3& v) {
   return {v[0], v[1], v[2]};
@@ -67,8 +75,8 @@ InsertPencilOracle::InsertPencilOracle(InsertPencilTask& task, int grasp_mode)
                                     std::pair{first, true}, std::pair{1 - first, true}}) {
     pencil_in_tcp_ = grasps[k].inverse() * pencil0;
     Eigen::Isometry3d pre_grasp = grasps[k], lift = grasps[k];
-    pre_grasp.translation().z() += 0.10;
-    lift.translation().z() += 0.12;
+    pre_grasp.translation().z() += kPreGraspAboveM;
+    lift.translation().z() += kLiftM;
     std::vector<Eigen::Isometry3d> path = {pre_grasp, grasps[k], lift};
     for (const Eigen::Isometry3d& p : path_into_hole(lift, long_way)) path.push_back(p);
     const double room = wrist_room_along(path);
@@ -149,15 +157,15 @@ std::array<Eigen::Isometry3d, 2> InsertPencilOracle::long_way_waypoints(
 std::vector<Eigen::Isometry3d> InsertPencilOracle::path_into_hole(const Eigen::Isometry3d& from,
                                                                   bool long_way) const {
   const SharpenerKeyFrames& hole = *task_.sharpener().sharpener;
-  Eigen::Isometry3d above = tcp_for_pencil(pencil_at_depth(-0.04));
-  above.translation().z() += 0.05;
+  Eigen::Isometry3d above = tcp_for_pencil(pencil_at_depth(kPreInsertDepthM));
+  above.translation().z() += kAboveOpeningM;
   std::vector<Eigen::Isometry3d> path;
   if (long_way) {
     for (const Eigen::Isometry3d& w : long_way_waypoints(from, above)) path.push_back(w);
   }
   path.push_back(above);
-  path.push_back(tcp_for_pencil(pencil_at_depth(-0.04)));
-  path.push_back(tcp_for_pencil(pencil_at_depth(std::max(0.01, hole.hole_depth - 0.008))));
+  path.push_back(tcp_for_pencil(pencil_at_depth(kPreInsertDepthM)));
+  path.push_back(tcp_for_pencil(pencil_at_depth(insert_depth(hole))));
   return path;
 }
 
@@ -259,7 +267,9 @@ Action10 InsertPencilOracle::next_action() {
   switch (phase_) {
     case Phase::kPreGrasp:
       motion_.set_gripper(kOpenWidth);
-      if (motion_.step_towards(lifted(grasp_tcp_, 0.10), 0.3, 1.5, kDt)) enter(Phase::kDescend);
+      if (motion_.step_towards(lifted(grasp_tcp_, kPreGraspAboveM), 0.3, 1.5, kDt)) {
+        enter(Phase::kDescend);
+      }
       break;
     case Phase::kDescend:
       if (motion_.step_towards(grasp_tcp_, 0.08, 1.0, kDt) && phase_steps_ > 2) {
@@ -270,7 +280,7 @@ Action10 InsertPencilOracle::next_action() {
       motion_.set_gripper(0.0);
       if (phase_steps_ >= 5 && (task_.robot().grasp_engaged() || phase_steps_ >= 10)) {
         pencil_in_tcp_ = task_.controller().tcp_pose().inverse() * task_.pencil_pose();
-        goal_ = lifted(motion_.command(), 0.12);
+        goal_ = lifted(motion_.command(), kLiftM);
         enter(Phase::kLift);
       }
       break;
@@ -278,7 +288,8 @@ Action10 InsertPencilOracle::next_action() {
       if (motion_.step_towards(goal_, 0.12, 1.0, kDt)) enter(Phase::kAbovePreInsert);
       break;
     case Phase::kAbovePreInsert: {
-      const Eigen::Isometry3d above = tcp_for_pencil(lifted(pencil_at_depth(-0.04), 0.05));
+      const Eigen::Isometry3d above =
+          tcp_for_pencil(lifted(pencil_at_depth(kPreInsertDepthM), kAboveOpeningM));
       if (long_way_ && phase_steps_ == 1) {
         turn_waypoints_ = long_way_waypoints(motion_.command(), above);
         next_waypoint_ = 0;
@@ -291,12 +302,12 @@ Action10 InsertPencilOracle::next_action() {
       break;
     }
     case Phase::kPreInsert:
-      if (motion_.step_towards(tcp_for_pencil(pencil_at_depth(-0.04)), 0.06, 0.5, kDt)) {
+      if (motion_.step_towards(tcp_for_pencil(pencil_at_depth(kPreInsertDepthM)), 0.06, 0.5, kDt)) {
         enter(Phase::kInsert);
       }
       break;
     case Phase::kInsert: {
-      const double depth = std::max(0.01, hole.hole_depth - 0.008);
+      const double depth = insert_depth(hole);
       // The pencil stays gripped in the channel: the catalog's channels are 3 - 4.5 cm deep,
       // so the pencil's centre of mass is outside the opening and a released pencil pivots
       // down to ~4 cm (measured), below the 5 cm of the success test.
