@@ -22,6 +22,10 @@ constexpr double kPreInsertDepthM = -0.04;  // the tip 4 cm outside the opening
 double insert_depth(const SharpenerKeyFrames& hole) {
   return std::max(0.01, hole.hole_depth - 0.008);
 }
+Eigen::Isometry3d lifted(Eigen::Isometry3d t, double dz) {
+  t.translation().z() += dz;
+  return t;
+}
 
 Eigen::Vector3d vec(const Vec3& v) {
   return {v[0], v[1], v[2]};
@@ -74,10 +78,8 @@ InsertPencilOracle::InsertPencilOracle(InsertPencilTask& task, int grasp_mode)
   for (const auto& [k, long_way] : {std::pair{first, false}, std::pair{1 - first, false},
                                     std::pair{first, true}, std::pair{1 - first, true}}) {
     pencil_in_tcp_ = grasps[k].inverse() * pencil0;
-    Eigen::Isometry3d pre_grasp = grasps[k], lift = grasps[k];
-    pre_grasp.translation().z() += kPreGraspAboveM;
-    lift.translation().z() += kLiftM;
-    std::vector<Eigen::Isometry3d> path = {pre_grasp, grasps[k], lift};
+    const Eigen::Isometry3d lift = lifted(grasps[k], kLiftM);
+    std::vector<Eigen::Isometry3d> path = {lifted(grasps[k], kPreGraspAboveM), grasps[k], lift};
     for (const Eigen::Isometry3d& p : path_into_hole(lift, long_way)) path.push_back(p);
     const double room = wrist_room_along(path);
     if (room > best_room) {
@@ -157,8 +159,7 @@ std::array<Eigen::Isometry3d, 2> InsertPencilOracle::long_way_waypoints(
 std::vector<Eigen::Isometry3d> InsertPencilOracle::path_into_hole(const Eigen::Isometry3d& from,
                                                                   bool long_way) const {
   const SharpenerKeyFrames& hole = *task_.sharpener().sharpener;
-  Eigen::Isometry3d above = tcp_for_pencil(pencil_at_depth(kPreInsertDepthM));
-  above.translation().z() += kAboveOpeningM;
+  const Eigen::Isometry3d above = above_opening_tcp();
   std::vector<Eigen::Isometry3d> path;
   if (long_way) {
     for (const Eigen::Isometry3d& w : long_way_waypoints(from, above)) path.push_back(w);
@@ -196,6 +197,10 @@ double InsertPencilOracle::wrist_room_along(const std::vector<Eigen::Isometry3d>
     at = goal;
   }
   return room;
+}
+
+Eigen::Isometry3d InsertPencilOracle::above_opening_tcp() const {
+  return tcp_for_pencil(lifted(pencil_at_depth(kPreInsertDepthM), kAboveOpeningM));
 }
 
 Eigen::Isometry3d InsertPencilOracle::tcp_for_pencil(const Eigen::Isometry3d& pencil) const {
@@ -256,12 +261,6 @@ double InsertPencilOracle::noise_scale() const {
 }
 
 Action10 InsertPencilOracle::next_action() {
-  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-  auto lifted = [&](const Eigen::Isometry3d& t, double dz) {
-    Eigen::Isometry3d o = t;
-    o.translation() += dz * up;
-    return o;
-  };
   const SharpenerKeyFrames& hole = *task_.sharpener().sharpener;
   ++phase_steps_;
   switch (phase_) {
@@ -288,8 +287,7 @@ Action10 InsertPencilOracle::next_action() {
       if (motion_.step_towards(goal_, 0.12, 1.0, kDt)) enter(Phase::kAbovePreInsert);
       break;
     case Phase::kAbovePreInsert: {
-      const Eigen::Isometry3d above =
-          tcp_for_pencil(lifted(pencil_at_depth(kPreInsertDepthM), kAboveOpeningM));
+      const Eigen::Isometry3d above = above_opening_tcp();
       if (long_way_ && phase_steps_ == 1) {
         turn_waypoints_ = long_way_waypoints(motion_.command(), above);
         next_waypoint_ = 0;

@@ -77,6 +77,8 @@ class InsertPencilOracle {
   void enter(Phase p);
   Eigen::Isometry3d tcp_for_pencil(const Eigen::Isometry3d& pencil) const;
   Eigen::Isometry3d pencil_at_depth(double depth) const;  // tip `depth` inside the opening
+  // The TCP where the turn ends: the pencil in front of the opening, kAboveOpeningM higher.
+  Eigen::Isometry3d above_opening_tcp() const;
   // The TCP poses from `from` (the pencil lifted in the hand, held as pencil_in_tcp_) to the
   // pencil in the hole: the turn (`long_way`: two waypoints the long way round), above the
   // opening, in front of it, inside.
