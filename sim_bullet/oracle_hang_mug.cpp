@@ -11,30 +11,17 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDt = 1.0 / kPolicyHz;
 constexpr double kOpenWidth = 0.045;  // approach opening: fingers clear a 5 mm rim by ~2 cm
 constexpr double kGraspBelowRim = 0.012;
-// Onto the branch (oracle revision 4): from the hang pose the held mug is lowered a fixed
-// kLowerDepth at kLowerSpeed, held kHoldSteps and let go upright (below). Revision 3 crept down at
-// 1.5 mm per step until the twin reported contact (~20 steps in which the cameras see almost
-// nothing move) and then turned the mug about the branch towards its hanging balance before
-// letting go; the bundled policy did neither reliably (traced against the oracle on the same
-// seeds, e.g. 100016 and 100028: it lowered the mug 4-7 cm below where the oracle's contact
-// test stopped, and let go mid-turn). Measured with the revision-3 code switched by hand: a
-// fixed 1 / 2 / 3.5 cm instead of the contact test hangs 28 / 29 / 26 of 30 train seeds, no
-// turn 28 / 30; this sequence 58 / 60 train seeds (revision 3: 58 / 60) and 58 / 60 test
-// seeds 200000+ (revision 3: 54 / 60).
-constexpr double kLowerDepth = 0.02;
-constexpr double kLowerSpeed = 0.05;
-constexpr int kHoldSteps = 3;
-// Release: open wide (the fingers straddle the rim's wall), keep the open fingers where they
-// are for kReleaseSteps while the mug let go upright swings into its hanging balance, back out
-// along the fingers and up, then let the mug settle. Backing out after 3 steps, the fingers
-// caught the still-swinging rim and threw the mug up and off in 5 of 100 train seeds (mug
-// 7-22 cm up after the release, traced); after 10 steps: 99 / 100 train, 97 / 100 test seeds
-// 200000+ (3 steps: 95 / 100, 94 / 100).
+// Release: open wide (the fingers straddle the rim's wall), back out along the fingers and
+// up, then let the mug settle. Before it, the held mug is turned over kTiltSteps policy steps
+// by kTiltFraction of the angle to its hanging balance, so that it barely swings when let go
+// (a mug released upright swings ~70 degrees and can jam or be thrown off the branch).
 constexpr double kReleaseWidth = 0.06;
-constexpr int kReleaseSteps = 10;
+constexpr int kReleaseSteps = 3;
 constexpr double kRetreatSpeed = 0.2;
 constexpr double kRetreatLift = 0.10;
 constexpr int kSettleSteps = 30;
+constexpr int kTiltSteps = 10;
+constexpr double kTiltFraction = 0.9;
 constexpr double kCollisionMargin = 0.001;  // Bullet margin of every convex piece (scene.cpp)
 // Rim grasp point per mode: opposite the handle (+x in the mug frame), or 35 degrees to a side.
 constexpr double kGraspAngleOffset[HangMugOracle::kNumGraspModes] = {0.0, 0.61, -0.61};
@@ -153,6 +140,22 @@ void HangMugOracle::take_over_grasping() {
             : Phase::kPreGrasp);
 }
 
+void HangMugOracle::start_tilt() {
+  tilt_start_ = motion_.command() * mug_in_tcp_;
+  const Eigen::Isometry3d mug = task_.mug_pose();
+  const TreeKeyFrames& tree = *task_.tree().tree;
+  const Eigen::Vector3d root = task_.tree_pose() * vec(tree.branch_root);
+  const Eigen::Vector3d th = mug * thread_point_;
+  tilt_pivot_ = root + (th - root).dot(branch_dir_) * branch_dir_;
+  // Signed angle about the branch from the pivot-to-centre-of-mass direction to straight down,
+  // both projected across the branch.
+  const Eigen::Vector3d com = mug * vec(task_.mug().physics.centre_of_mass);
+  auto across = [&](const Eigen::Vector3d& v) { return v - v.dot(branch_dir_) * branch_dir_; };
+  const Eigen::Vector3d a = across(com - tilt_pivot_).normalized();
+  const Eigen::Vector3d b = across(-Eigen::Vector3d::UnitZ()).normalized();
+  tilt_angle_ = kTiltFraction * std::atan2(a.cross(b).dot(branch_dir_), a.dot(b));
+}
+
 void HangMugOracle::enter(Phase p) {
   phase_ = p;
   phase_steps_ = 0;
@@ -180,8 +183,8 @@ const char* HangMugOracle::phase_name() const {
       return "thread";
     case Phase::kLower:
       return "lower";
-    case Phase::kHold:
-      return "hold";
+    case Phase::kTilt:
+      return "tilt";
     case Phase::kOpen:
       return "open";
     case Phase::kRetreat:
@@ -262,15 +265,24 @@ Action10 HangMugOracle::next_action() {
       if (motion_.step_towards(tcp_for_mug(hang_mug_), 0.05, 0.5, kDt)) enter(Phase::kLower);
       break;
     case Phase::kLower:
-      if (motion_.step_towards(tcp_for_mug(lifted(hang_mug_, -kLowerDepth)), kLowerSpeed, 0.5,
-                               kDt)) {
-        enter(Phase::kHold);
+      // Lower until the handle rests on the branch (privileged contact state), at most 5 cm.
+      if ((task_.scene().in_contact(task_.mug_id(), task_.tree_id(), 5e-4) && phase_steps_ > 1) ||
+          motion_.step_towards(tcp_for_mug(lifted(hang_mug_, -0.05)), 0.015, 0.5, kDt)) {
+        start_tilt();
+        enter(Phase::kTilt);
       }
       break;
-    case Phase::kHold:
-      motion_.step_towards(motion_.command(), 0.3, 3.0, kDt);
-      if (phase_steps_ >= kHoldSteps) enter(Phase::kOpen);
+    case Phase::kTilt: {
+      // Turn the held mug about the branch's centre line towards the pose it hangs in (its
+      // centre of mass below the branch), so that it barely swings when it is let go.
+      const double f = std::min(1.0, static_cast<double>(phase_steps_) / kTiltSteps);
+      const Eigen::Isometry3d turn = Eigen::Translation3d(tilt_pivot_) *
+                                     Eigen::AngleAxisd(f * tilt_angle_, branch_dir_) *
+                                     Eigen::Translation3d(-tilt_pivot_);
+      motion_.step_towards(tcp_for_mug(turn * tilt_start_), 0.3, 3.0, kDt);
+      if (phase_steps_ >= kTiltSteps + 2) enter(Phase::kOpen);
       break;
+    }
     case Phase::kOpen:
       motion_.set_gripper(kReleaseWidth);
       if (phase_steps_ >= kReleaseSteps) {

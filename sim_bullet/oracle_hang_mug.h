@@ -3,8 +3,7 @@
 // and commands 10 Hz TCP targets through the task's controller:
 //   approach above the rim -> descend -> close (wait for the grasp) -> lift -> turn the mug
 //   and carry it so the handle opening sits beyond the branch tip, the handle plane across the
-//   branch -> slide the handle along the branch -> lower it 2 cm onto it -> hold -> open ->
-//   retreat -> settle (oracle revision 4; no contact sensing, no turn before the release).
+//   branch -> slide the handle along the branch -> lower onto it -> open -> retreat -> settle.
 // Grasp modes (variety in the demonstrations): the rim is gripped opposite the handle
 // (mode 0) or 35 degrees to either side of that (modes 1, 2); the mode also varies the point
 // along the branch where the mug is hung. The grasp itself comes from the fingers' contacts
@@ -45,7 +44,7 @@ class HangMugOracle {
   int grasp_mode() const { return mode_; }
   // How much of the demonstration noise (sim::ActionNoise) the current phase takes: full
   // while reaching and carrying, half while threading and lowering onto the branch (a
-  // handle's ~1 cm clearance), none while descending onto the rim, closing, holding and letting go.
+  // handle's ~1 cm clearance), none while descending onto the rim, closing and letting go.
   double noise_scale() const;
   // The planned mug pose on the branch and the point of the handle opening (mug frame) that
   // is put on the branch's centre line.
@@ -62,13 +61,14 @@ class HangMugOracle {
     kPreHang,
     kThread,
     kLower,
-    kHold,
+    kTilt,
     kOpen,
     kRetreat,
     kSettle,
     kDone
   };
   void enter(Phase p);
+  void start_tilt();
   Eigen::Isometry3d tcp_for_mug(const Eigen::Isometry3d& mug) const;
 
   HangMugTask& task_;
@@ -82,6 +82,11 @@ class HangMugOracle {
   Eigen::Isometry3d hang_mug_ = Eigen::Isometry3d::Identity();  // mug pose on the branch
   Eigen::Vector3d branch_dir_ = Eigen::Vector3d::UnitX();
   Eigen::Vector3d thread_point_ = Eigen::Vector3d::Zero();  // mug frame, on the branch
+  // Tilt before the release: the mug pose when the handle touched the branch, the point of
+  // the branch's centre line it turns about (world) and the angle to its hanging balance.
+  Eigen::Isometry3d tilt_start_ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d tilt_pivot_ = Eigen::Vector3d::Zero();
+  double tilt_angle_ = 0.0;
 };
 
 }  // namespace gendp::sim

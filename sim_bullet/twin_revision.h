@@ -25,10 +25,6 @@ inline constexpr int kTwinRevision = 4;
 //   3: the Insert Pencil oracle plans its grasp (either way across the pencil) and its turn
 //      into the hole (the short or the long way round) to keep joint 7 at least 0.4 rad from
 //      its limits where it can (InsertPencilOracle::kWristMarginRad; 2026-12-22).
-//   4: the Hang Mug oracle lowers the threaded mug a fixed 2 cm at 5 cm/s, holds 3 steps and
-//      lets go upright, instead of creeping down until contact and turning the mug about the
-//      branch first, and keeps the open fingers still 10 steps before backing out
-//      (HangMugOracle, kLowerDepth, kReleaseSteps; 2026-12-22).
-inline constexpr int kOracleRevision = 4;
+inline constexpr int kOracleRevision = 3;
 
 }  // namespace gendp::sim

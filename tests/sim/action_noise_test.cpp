@@ -173,7 +173,7 @@ TEST(ActionNoise, HangMugRolloutGatesTheNoiseByPhase) {
   for (std::size_t t = 4; t < r.phases.size(); ++t) {
     const std::string phase = r.phases[t], before = r.phases[t - 4];
     // Four steps (1 / kGainStep) into a zero-scale phase the offset is gone.
-    if (phase == before && (phase == "close" || phase == "hold" || phase == "open")) {
+    if (phase == before && (phase == "close" || phase == "tilt" || phase == "open")) {
       EXPECT_EQ(r.noise_offset_m[t], 0.0) << phase << " step " << t;
       closing += phase == "close";
     }

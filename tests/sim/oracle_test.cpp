@@ -161,13 +161,11 @@ TEST(Oracle, HangMugTakeOverHoldingHangsTheHeldMug) {
 
 // A takeover before the grasp: from the approach (far from the mug) the new oracle goes through
 // the pre-grasp pose; from the descent (above its rim point) it descends straight onto it, with
-// the grasp mode read off the TCP's place over the rim. Both hang the mug (five of the six runs
-// at least, below), the first after it was moved away from where the first oracle planned its
-// grasp.
+// the grasp mode read off the TCP's place over the rim. Both hang the mug, the first after it
+// was moved away from where the first oracle planned its grasp.
 TEST(Oracle, HangMugTakeOverGraspingGraspsAndHangs) {
   TaskConfig cfg;
   HangMugTask task(cfg);
-  int hung = 0;
   for (const std::uint64_t seed : {100ull, 101ull, 102ull}) {
     for (const bool in_descent : {false, true}) {
       task.reset(seed);
@@ -197,13 +195,9 @@ TEST(Oracle, HangMugTakeOverGraspingGraspsAndHangs) {
       EXPECT_STREQ(second.phase_name(), in_descent ? "descend" : "pre_grasp") << "seed " << seed;
       while (!task.done() && !second.finished()) task.step(second.next_action());
       EXPECT_TRUE(second.finished()) << "seed " << seed << " descent " << in_descent;
-      hung += task.success();
+      EXPECT_TRUE(task.success()) << "seed " << seed << " descent " << in_descent;
     }
   }
-  // One of the six may be lost to the twin (oracle revision 4, which lets the mug go upright):
-  // on seed 102 in the descent the mug hangs, the hand is gone, and 2 s into the settle Bullet
-  // pushes the handle out of the branch and throws the mug 0.4 m (traced).
-  EXPECT_GE(hung, 5);
 }
 
 TEST(Oracle, AboveGraspIsTheCylinderAboveTheGraspPoint) {
