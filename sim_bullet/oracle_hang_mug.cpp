@@ -213,12 +213,6 @@ double HangMugOracle::noise_scale() const {
 }
 
 Action10 HangMugOracle::next_action() {
-  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-  auto lifted = [&](const Eigen::Isometry3d& t, double dz) {
-    Eigen::Isometry3d o = t;
-    o.translation() += dz * up;
-    return o;
-  };
   ++phase_steps_;
   switch (phase_) {
     case Phase::kPreGrasp:
@@ -289,7 +283,7 @@ Action10 HangMugOracle::next_action() {
         // Back out along the fingers (off the rim), then up.
         goal_ = motion_.command();
         goal_.translation() -= kRetreatLift * goal_.linear().col(2);
-        goal_.translation() += 0.5 * kRetreatLift * up;
+        goal_ = lifted(goal_, 0.5 * kRetreatLift);
         enter(Phase::kRetreat);
       }
       break;

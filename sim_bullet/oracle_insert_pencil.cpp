@@ -22,10 +22,6 @@ constexpr double kPreInsertDepthM = -0.04;  // the tip 4 cm outside the opening
 double insert_depth(const SharpenerKeyFrames& hole) {
   return std::max(0.01, hole.hole_depth - 0.008);
 }
-Eigen::Isometry3d lifted(Eigen::Isometry3d t, double dz) {
-  t.translation().z() += dz;
-  return t;
-}
 
 Eigen::Vector3d vec(const Vec3& v) {
   return {v[0], v[1], v[2]};

@@ -54,8 +54,7 @@ bool start_holding_takeover(MotionGenerator& m, const Eigen::Isometry3d& tcp, do
                             Eigen::Isometry3d& goal) {
   m.reset(tcp, 0.0);
   if (!(lift_m > 0.0)) return false;
-  goal = tcp;
-  goal.translation().z() += lift_m;
+  goal = lifted(tcp, lift_m);
   return true;
 }
 

@@ -33,6 +33,11 @@ Eigen::Matrix3d top_down_rotation(const Eigen::Vector3d& closing);
 // Yaw of a top-down TCP rotation (angle of its x axis in the world xy-plane).
 double tcp_yaw(const Eigen::Matrix3d& r);
 double wrap_angle(double a);  // to (-pi, pi]
+// The pose raised dz along world z (orientation kept).
+inline Eigen::Isometry3d lifted(Eigen::Isometry3d t, double dz) {
+  t.translation().z() += dz;
+  return t;
+}
 
 // A takeover before the grasp (the oracles' take_over_grasping) descends straight onto the
 // planned grasp from a TCP this close above it (horizontally within kDescendRadiusM, at most
