@@ -3,21 +3,65 @@
 
     gendp eval --policy policies/hang_mug.safetensors --split train --episodes 50 \\
         --seed-start 100000 --threads 1 --traces 50 --out OUT
-    scripts/hang_mug_releases.py OUT
+    scripts/hang_mug_releases.py OUT [--episodes]
 
 Per traced episode: the lift (the mug 3 cm above where it started), the release (the gripper
 width 5 mm above its smallest in the five steps after the lift), and whether the mug was in
 the success criterion's box at the release (height in (0.1, 0.3) m, within 0.1 m in xy of the
 holder at the tree's origin, sim_bullet/task_hang_mug.h). Prints the counts, the spread
 (interquartile range) of the TCP position at the releases in the box, and for those that ended
-hanging and those that fell the median height of the mug's base and of the TCP above it.
+hanging and those that fell the median height of the mug's base and of the TCP above it, and
+how the mug was turned: the angle between the handle axis (mug y, MugKeyFrames::handle_axis:
+the direction a branch passes through the handle) and the branch, both projected on the table
+and taken as lines (0-90 degrees; the oracle hangs the mug at ~0), at the release and at the
+lift, and the grip at the lift (the TCP's x against the mug's x, 0-90 degrees: the oracle's
+grasp modes give 90 and 55). --episodes adds one line per traced episode. The orientation columns
+came with the traces of twin revision 4's code after a94c0ed; older traces print positions only.
 """
 import csv
 import glob
+import math
+import os
 import statistics
 import sys
 
 HOLDER_XY = (0.05, 0.22)  # HangMugTask::kTreeX, kTreeY
+# The branch leaves the trunk along the tree's +x, rising 25 degrees (MugTreeParams); the tree
+# stands at yaw pi (kTreeYaw), so on the table the branch runs along the world x axis.
+BRANCH_YAW = math.pi
+
+
+def rotate(q, v):
+    """v turned by the unit quaternion q = (x, y, z, w)."""
+    x, y, z, w = q
+    tx, ty, tz = 2 * (y * v[2] - z * v[1]), 2 * (z * v[0] - x * v[2]), 2 * (x * v[1] - y * v[0])
+    return (v[0] + w * tx + y * tz - z * ty, v[1] + w * ty + z * tx - x * tz,
+            v[2] + w * tz + x * ty - y * tx)
+
+
+def quat(r, prefix):
+    return tuple(r[f"{prefix}_q{c}"] for c in "xyzw")
+
+
+def line_angle(a, b):
+    """Angle in degrees between two lines of the given directions (radians), 0-90."""
+    d = math.degrees(a - b) % 180.0
+    return min(d, 180.0 - d)
+
+
+def handle_vs_branch(r):
+    h = rotate(quat(r, "object"), (0.0, 1.0, 0.0))
+    return line_angle(math.atan2(h[1], h[0]), BRANCH_YAW)
+
+
+def grip_angle(r):
+    """How the fingers hold the mug: the angle (0-90 degrees, as lines) between the TCP's x and
+    the mug's x (from the mug's axis towards the handle), both projected on the table. The
+    oracle's grasp modes give 90 (the rim opposite the handle, mode 0) and 55 (35 degrees to
+    either side, modes 1 and 2)."""
+    t = rotate(quat(r, "tcp"), (1.0, 0.0, 0.0))
+    m = rotate(quat(r, "object"), (1.0, 0.0, 0.0))
+    return line_angle(math.atan2(t[1], t[0]), math.atan2(m[1], m[0]))
 
 
 def quartiles(v):
@@ -25,33 +69,56 @@ def quartiles(v):
     return q[0], q[2]
 
 
-def main(out):
+def main(out, per_episode):
     files = sorted(glob.glob(f"{out}/traces/*.csv"))
     if not files:
         sys.exit(f"{out}/traces: no traces (run gendp eval with --traces N)")
     lifted = released = 0
     in_box = []  # (tcp x, y, z, succeeded at the end)
+    grips = []  # (grip angle at the lift, succeeded at the end) of every lifted mug
     for f in files:
         rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(f))]
+        turned = "object_qw" in rows[0]
+        name = os.path.basename(f)[len("episode_"):-len(".csv")]
         z0 = rows[0]["object_z"]
         lift = next((i for i, r in enumerate(rows) if r["object_z"] > z0 + 0.03), None)
         if lift is None:
             continue
         lifted += 1
+        if turned:
+            grips.append((grip_angle(rows[lift]), rows[-1]["success"] > 0))
         closed = min(r["gripper_width"] for r in rows[lift:lift + 5])
         rel = next((i for i in range(lift, len(rows))
                     if rows[i]["gripper_width"] > closed + 0.005), None)
         if rel is None:
             continue
         released += 1
-        r = rows[rel]
+        # The release row is the first with the fingers open; the turn is read one step before.
+        r, held = rows[rel], rows[max(rel - 1, lift)]
         d = ((r["object_x"] - HOLDER_XY[0]) ** 2 + (r["object_y"] - HOLDER_XY[1]) ** 2) ** 0.5
-        if 0.1 < r["object_z"] < 0.3 and d < 0.1:
-            in_box.append((r["tcp_x"], r["tcp_y"], r["tcp_z"], rows[-1]["success"] > 0,
-                           r["object_z"], r["tcp_z"] - r["object_z"]))
+        box = 0.1 < r["object_z"] < 0.3 and d < 0.1
+        ok = rows[-1]["success"] > 0
+        turn = (handle_vs_branch(held), handle_vs_branch(rows[lift]),
+                grip_angle(rows[lift])) if turned else None
+        if box:
+            in_box.append((r["tcp_x"], r["tcp_y"], r["tcp_z"], ok, r["object_z"],
+                           r["tcp_z"] - r["object_z"], turn))
+        if per_episode:
+            line = (f"  {name}: {'hung' if ok else 'fell'}, released at step {rel + 1} "
+                    f"{'in' if box else 'outside'} the box")
+            if turn:
+                line += (f"; handle {turn[0]:.0f} deg off the branch at the release, "
+                         f"{turn[1]:.0f} at the lift; grip {turn[2]:.0f} deg")
+            print(line)
     print(f"{len(files)} traced episodes: {lifted} lifted the mug, {released} opened the gripper "
           f"after lifting it, {len(in_box)} of those with the mug in the criterion's box, "
           f"{sum(1 for b in in_box if b[3])} of which ended in success")
+    if grips:
+        # Within 10 degrees of one of the oracle's grips (55, 90) or not.
+        for label, on in (("like the oracle's (55 or 90 +- 10 deg)", True), ("other", False)):
+            sel = [g for g in grips if (min(abs(g[0] - 55), abs(g[0] - 90)) <= 10) == on]
+            print(f"  grips at the lift {label}: {len(sel)}, {sum(1 for g in sel if g[1])} of "
+                  f"them ended hanging")
     if len(in_box) >= 2:
         for k, axis in enumerate("xyz"):
             lo, hi = quartiles([b[k] for b in in_box])
@@ -65,9 +132,15 @@ def main(out):
             print(f"  in-box releases that {label} ({len(sel)}): median mug base height "
                   f"{100 * statistics.median(b[4] for b in sel):.1f} cm, median TCP height above "
                   f"the base {100 * statistics.median(b[5] for b in sel):.1f} cm")
+            turns = [b[6] for b in sel if b[6]]
+            if turns:
+                print(f"    handle axis off the branch: median {statistics.median(t[0] for t in turns):.0f} "
+                      f"deg at the release (max {max(t[0] for t in turns):.0f}), "
+                      f"{statistics.median(t[1] for t in turns):.0f} at the lift")
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
+    args = [a for a in sys.argv[1:] if a != "--episodes"]
+    if len(args) != 1:
         sys.exit(__doc__)
-    main(sys.argv[1])
+    main(args[0], "--episodes" in sys.argv[1:])

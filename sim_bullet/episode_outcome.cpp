@@ -4,7 +4,7 @@
 
 namespace gendp::sim {
 
-EpisodeSummary summarize_episode(std::span<const std::array<float, 8>> trace) {
+EpisodeSummary summarize_episode(std::span<const TraceRow> trace) {
   EpisodeSummary s;
   if (trace.empty()) return s;
   const double z0 = trace.front()[6];

@@ -5,6 +5,8 @@
 #include <array>
 #include <span>
 
+#include "sim_bullet/episode_trace.h"
+
 namespace gendp::sim {
 
 enum class EpisodeOutcome {
@@ -35,7 +37,7 @@ struct EpisodeSummary {
 
 // trace rows as PolicyEpisode::trace: TCP xyz, gripper width, object xyz, success (0/1). An
 // empty trace is kNeverLifted with zero rises.
-EpisodeSummary summarize_episode(std::span<const std::array<float, 8>> trace);
+EpisodeSummary summarize_episode(std::span<const TraceRow> trace);
 
 // "success", "never_lifted", "lifted_never_met", "met_then_lost" (eval.json's spelling).
 const char* outcome_name(EpisodeOutcome o);

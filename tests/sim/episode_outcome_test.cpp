@@ -11,9 +11,8 @@ namespace gendp::sim {
 namespace {
 
 // A trace whose object is at the given heights, with success on the given steps.
-std::vector<std::array<float, 8>> trace_of(const std::vector<float>& z,
-                                           const std::vector<int>& success) {
-  std::vector<std::array<float, 8>> t;
+std::vector<TraceRow> trace_of(const std::vector<float>& z, const std::vector<int>& success) {
+  std::vector<TraceRow> t;
   for (std::size_t i = 0; i < z.size(); ++i)
     t.push_back({0.1f, 0.0f, 0.3f, 0.04f, 0.0f, 0.0f, z[i], static_cast<float>(success[i])});
   return t;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/init_error.h"
+#include "core/rotation_repr.h"
 #include "platform/episode_file.h"
 #include "sim_bullet/demo_provenance.h"
 #include "sim_bullet/twin_revision.h"
@@ -104,6 +105,13 @@ TEST(OracleRollout, SuccessfulEpisodeRoundTripsThroughTheEpisodeFile) {
       ASSERT_NEAR(r.trace[t][c], r.episode.ee_pos[(t + 1) * 7 + c], 1e-6) << t << " " << c;
     }
     ASSERT_NEAR(r.trace[t][3], r.episode.joint_pos[(t + 1) * 8 + 7], 1e-6) << t;
+    // The TCP's orientation columns: the recorded frame's (Euler xyz) turn, w >= 0.
+    const double* ee = &r.episode.ee_pos[(t + 1) * 7];
+    const Eigen::Quaterniond recorded(euler_xyz_to_matrix(Eigen::Vector3d(ee[3], ee[4], ee[5])));
+    const auto& row = r.trace[t];
+    const Eigen::Quaterniond traced(row[15], row[12], row[13], row[14]);
+    ASSERT_GE(row[15], 0.0f) << t;
+    ASSERT_LT(traced.angularDistance(recorded), 1e-3) << t;
   }
   EXPECT_EQ(r.trace.back()[7], 1.0f);
   float z_max = -1.0f;
@@ -114,7 +122,9 @@ TEST(OracleRollout, SuccessfulEpisodeRoundTripsThroughTheEpisodeFile) {
   std::ifstream in(csv);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "step,tcp_x,tcp_y,tcp_z,gripper_width,object_x,object_y,object_z,success");
+  EXPECT_EQ(line,
+            "step,tcp_x,tcp_y,tcp_z,gripper_width,object_x,object_y,object_z,success,object_qx,"
+            "object_qy,object_qz,object_qw,tcp_qx,tcp_qy,tcp_qz,tcp_qw");
   int rows = 0;
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, r.steps);

@@ -8,6 +8,8 @@
 
 #include <filesystem>
 
+#include <Eigen/Geometry>
+
 #include "core/init_error.h"
 #include "platform/thread_pool.h"
 #include "tests/support/policy_test_data.h"
@@ -80,6 +82,13 @@ TEST(PolicyRollout, SameSeedSameEpisodeOnAnyThreadCount) {
   ASSERT_EQ(e1.trace.size(), 20u);
   EXPECT_NEAR(e1.trace.front()[4], e1.object_xy[0], 0.02);
   EXPECT_NEAR(e1.trace.front()[5], e1.object_xy[1], 0.02);
+  // ... and its orientation columns the pencil's drawn yaw about the vertical (w >= 0).
+  const auto& r0 = e1.trace.front();
+  const Eigen::Quaterniond drawn(Eigen::AngleAxisd(e1.object_yaw, Eigen::Vector3d::UnitZ()));
+  const Eigen::Quaterniond traced(r0[11], r0[8], r0[9], r0[10]);
+  EXPECT_NEAR(traced.norm(), 1.0, 1e-4);
+  EXPECT_GE(r0[11], 0.0f);
+  EXPECT_LT(traced.angularDistance(drawn), 0.05);
   EXPECT_EQ(e1.trace.back()[7], 0.0f);
   for (const PolicyEpisode* e : {&e2, &e3}) {
     EXPECT_EQ(e->steps, e1.steps);

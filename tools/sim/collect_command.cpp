@@ -245,7 +245,8 @@ void register_collect_command(CLI::App& app) {
   cmd->add_option("--out", args->out, "output folder (created if missing)");
   cmd->add_option("--shard", args->shard, "k/n: run the seeds with index % n == k");
   cmd->add_option("--traces", args->traces,
-                  "write per-step CSV traces (TCP, gripper, object position, success) of the "
+                  "write per-step CSV traces (TCP, gripper, object position, success, object and "
+                  "TCP orientation) of the "
                   "first K runs, failed or not, to <out>/traces/");
   cmd->add_flag("--no-images", args->no_images,
                 "physics only: count oracle successes and time them, write nothing");

@@ -352,7 +352,8 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--videos", a->videos, "Write videos of the first K rollouts")
       ->capture_default_str();
   cmd->add_option("--traces", a->traces,
-                  "Write per-step CSV traces (TCP, gripper, object position, success) of the "
+                  "Write per-step CSV traces (TCP, gripper, object position, success, object and "
+                  "TCP orientation) of the "
                   "first K rollouts to <out>/traces/")
       ->capture_default_str();
   cmd->add_option("--video-view", a->video_view, "Camera index of the videos (0-3)")
