@@ -91,6 +91,10 @@ def main(out, per_episode):
         rel = next((i for i in range(lift, len(rows))
                     if rows[i]["gripper_width"] > closed + 0.005), None)
         if rel is None:
+            if per_episode:
+                grip = f"; grip {grip_angle(rows[lift]):.0f} deg" if turned else ""
+                print(f"  {name}: {'hung' if rows[-1]['success'] > 0 else 'fell'}, "
+                      f"never opened after the lift{grip}")
             continue
         released += 1
         # The release row is the first with the fingers open; the turn is read one step before.
@@ -114,9 +118,13 @@ def main(out, per_episode):
           f"after lifting it, {len(in_box)} of those with the mug in the criterion's box, "
           f"{sum(1 for b in in_box if b[3])} of which ended in success")
     if grips:
-        # Within 10 degrees of one of the oracle's grips (55, 90) or not.
-        for label, on in (("like the oracle's (55 or 90 +- 10 deg)", True), ("other", False)):
-            sel = [g for g in grips if (min(abs(g[0] - 55), abs(g[0] - 90)) <= 10) == on]
+        # Within 10 degrees of one of the oracle's grips (55, 90), or not; and under 40 (the
+        # jaw line within 50 degrees of the handle's direction, which no oracle grip is).
+        for label, test in (("like the oracle's (55 or 90 +- 10 deg)",
+                             lambda a: min(abs(a - 55), abs(a - 90)) <= 10),
+                            ("other", lambda a: min(abs(a - 55), abs(a - 90)) > 10),
+                            ("under 40 deg", lambda a: a < 40)):
+            sel = [g for g in grips if test(g[0])]
             print(f"  grips at the lift {label}: {len(sel)}, {sum(1 for g in sel if g[1])} of "
                   f"them ended hanging")
     if len(in_box) >= 2:
