@@ -4,10 +4,9 @@
 //   approach above the rim -> descend -> close (wait for the grasp) -> lift -> turn the mug
 //   and carry it so the handle opening sits beyond the branch tip, the handle plane across the
 //   branch -> slide the handle along the branch -> lower onto it -> open -> retreat -> settle.
-// Grasp modes: the rim is gripped opposite the handle (mode 0) or 35 degrees to either side
-// of that (modes 1, 2); the mode also sets the point along the branch where the mug is hung.
-// The demonstrations use mode 0 (kDemonstrationGraspMode); a takeover of a policy's grasp
-// uses the mode nearest to it. The grasp itself comes from the fingers' contacts
+// Grasp modes (variety in the demonstrations): the rim is gripped opposite the handle
+// (mode 0) or 35 degrees to either side of that (modes 1, 2); the mode also varies the point
+// along the branch where the mug is hung. The grasp itself comes from the fingers' contacts
 // (and the robot's grasp assist, which only engages when both fingers touch the mug).
 #include <Eigen/Geometry>
 
@@ -19,13 +18,6 @@ namespace gendp::sim {
 class HangMugOracle {
  public:
   static constexpr int kNumGraspModes = 3;
-  // The mode the demonstrations use: always opposite the handle. With the mode drawn per
-  // seed (seed % 3, invisible to a policy) the demonstrations grip the same mug three ways
-  // and turn the wrist three ways to hang it; the policy trained on them gripped between the
-  // modes (its jaw line 0-35 degrees from the handle's direction, which no demonstration
-  // does) and hung the mug turned wrong. Modes 1 and 2 remain for a takeover of a policy's
-  // grasp (grasp_mode_in_hand).
-  static constexpr int kDemonstrationGraspMode = 0;
   HangMugOracle(HangMugTask& task, int grasp_mode);
 
   // Carry on from the current state with the mug already in the hand (a policy's grasp, for

@@ -35,9 +35,9 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
   task.reset(seed);
   RolloutResult result;
   result.instance = task.randomization().instance;
-  result.grasp_mode = name_ == "hang_mug"
-                          ? HangMugOracle::kDemonstrationGraspMode
-                          : static_cast<int>(seed % InsertPencilOracle::kNumGraspModes);
+  result.grasp_mode = static_cast<int>(
+      seed % static_cast<std::uint64_t>(name_ == "hang_mug" ? HangMugOracle::kNumGraspModes
+                                                            : InsertPencilOracle::kNumGraspModes));
   TaskOracle oracle = TaskOracle::start(task, result.grasp_mode);
 
   Episode& e = result.episode;

@@ -25,9 +25,6 @@ inline constexpr int kTwinRevision = 4;
 //   3: the Insert Pencil oracle plans its grasp (either way across the pencil) and its turn
 //      into the hole (the short or the long way round) to keep joint 7 at least 0.4 rad from
 //      its limits where it can (InsertPencilOracle::kWristMarginRad; 2026-12-22).
-//   4: the Hang Mug demonstrations grip the rim opposite the handle on every seed, not in one
-//      of three grasp modes drawn by seed % 3 (HangMugOracle::kDemonstrationGraspMode;
-//      2026-12-22).
-inline constexpr int kOracleRevision = 4;
+inline constexpr int kOracleRevision = 3;
 
 }  // namespace gendp::sim
