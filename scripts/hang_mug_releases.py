@@ -3,7 +3,7 @@
 
     gendp eval --policy policies/hang_mug.safetensors --split train --episodes 50 \\
         --seed-start 100000 --threads 1 --traces 50 --out OUT
-    scripts/hang_mug_releases.py OUT [--episodes]
+    scripts/hang_mug_releases.py OUT [--episodes] [--oracle ORACLE_OUT]
 
 Per traced episode: the lift (the mug 3 cm above where it started), the release (the gripper
 width 5 mm above its smallest in the five steps after the lift), and whether the mug was in
@@ -15,7 +15,10 @@ how the mug was turned: the angle between the handle axis (mug y, MugKeyFrames::
 the direction a branch passes through the handle) and the branch, both projected on the table
 and taken as lines (0-90 degrees; the oracle hangs the mug at ~0), at the release and at the
 lift, and the grip at the lift (the TCP's x against the mug's x, 0-90 degrees: the oracle's
-grasp modes give 90 and 55). --episodes adds one line per traced episode. The orientation columns
+grasp modes give 90 and 55). --episodes adds one line per traced episode. --oracle ORACLE_OUT (gendp collect --traces on
+the same seeds) compares the wrist: the TCP's yaw at the lift against the oracle's on the same
+seed, as lines (-90-90 degrees), summarised as the mean of cos(2 x difference) (1: the same
+yaw on every seed; ~0: unrelated) and how many are within 20 degrees (unrelated: ~22 %). The orientation columns
 came with the traces of twin revision 4's code after a94c0ed; older traces print positions only.
 """
 import csv
@@ -67,6 +70,38 @@ def grip_angle(r):
 def quartiles(v):
     q = statistics.quantiles(v, n=4)
     return q[0], q[2]
+
+
+def lift_index(rows):
+    z0 = rows[0]["object_z"]
+    return next((i for i, r in enumerate(rows) if r["object_z"] > z0 + 0.03), None)
+
+
+def tcp_yaw(r):
+    t = rotate(quat(r, "tcp"), (1.0, 0.0, 0.0))
+    return math.atan2(t[1], t[0])
+
+
+def compare_wrists(out, oracle):
+    """The policy's TCP yaw at the lift against the oracle's on the same seeds (as lines)."""
+    diffs = []
+    for f in sorted(glob.glob(f"{out}/traces/*.csv")):
+        o = os.path.join(oracle, "traces", os.path.basename(f))
+        if not os.path.exists(o):
+            continue
+        p_rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(f))]
+        o_rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(o))]
+        lp, lo = lift_index(p_rows), lift_index(o_rows)
+        if lp is None or lo is None or "tcp_qw" not in p_rows[0]:
+            continue
+        d = (math.degrees(tcp_yaw(p_rows[lp]) - tcp_yaw(o_rows[lo])) + 90.0) % 180.0 - 90.0
+        diffs.append(d)
+    if not diffs:
+        sys.exit(f"{out}, {oracle}: no seeds lifted in both with orientation columns")
+    c = sum(math.cos(math.radians(2 * d)) for d in diffs) / len(diffs)
+    print(f"  wrist at the lift against the oracle's ({oracle}, {len(diffs)} seeds lifted in "
+          f"both): mean cos(2 x difference) {c:.2f}, {sum(1 for d in diffs if abs(d) < 20)} "
+          f"within 20 deg")
 
 
 def main(out, per_episode):
@@ -148,7 +183,17 @@ def main(out, per_episode):
 
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a != "--episodes"]
+    argv = sys.argv[1:]
+    oracle_dir = None
+    if "--oracle" in argv:
+        k = argv.index("--oracle")
+        if k + 1 >= len(argv):
+            sys.exit(__doc__)
+        oracle_dir = argv[k + 1]
+        del argv[k:k + 2]
+    args = [a for a in argv if a != "--episodes"]
     if len(args) != 1:
         sys.exit(__doc__)
-    main(args[0], "--episodes" in sys.argv[1:])
+    main(args[0], "--episodes" in argv)
+    if oracle_dir:
+        compare_wrists(args[0], oracle_dir)
