@@ -115,8 +115,7 @@ def main(out, per_episode):
         rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(f))]
         turned = "object_qw" in rows[0]
         name = os.path.basename(f)[len("episode_"):-len(".csv")]
-        z0 = rows[0]["object_z"]
-        lift = next((i for i, r in enumerate(rows) if r["object_z"] > z0 + 0.03), None)
+        lift = lift_index(rows)
         if lift is None:
             continue
         lifted += 1

@@ -35,8 +35,8 @@ struct EpisodeSummary {
   bool left_table = false;    // final_rise_m < -kLeftTableM
 };
 
-// trace rows as PolicyEpisode::trace: TCP xyz, gripper width, object xyz, success (0/1). An
-// empty trace is kNeverLifted with zero rises.
+// Trace rows as PolicyEpisode::trace (sim_bullet/episode_trace.h; reads the object's height
+// and the success column). An empty trace is kNeverLifted with zero rises.
 EpisodeSummary summarize_episode(std::span<const TraceRow> trace);
 
 // "success", "never_lifted", "lifted_never_met", "met_then_lost" (eval.json's spelling).
