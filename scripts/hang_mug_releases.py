@@ -52,9 +52,14 @@ def line_angle(a, b):
     return min(d, 180.0 - d)
 
 
+def axis_yaw(r, prefix, axis):
+    """Direction on the table (radians) of the body's axis (a unit vector in its frame)."""
+    v = rotate(quat(r, prefix), axis)
+    return math.atan2(v[1], v[0])
+
+
 def handle_vs_branch(r):
-    h = rotate(quat(r, "object"), (0.0, 1.0, 0.0))
-    return line_angle(math.atan2(h[1], h[0]), BRANCH_YAW)
+    return line_angle(axis_yaw(r, "object", (0.0, 1.0, 0.0)), BRANCH_YAW)
 
 
 def grip_angle(r):
@@ -62,9 +67,7 @@ def grip_angle(r):
     the mug's x (from the mug's axis towards the handle), both projected on the table. The
     oracle's grasp modes give 90 (the rim opposite the handle, mode 0) and 55 (35 degrees to
     either side, modes 1 and 2)."""
-    t = rotate(quat(r, "tcp"), (1.0, 0.0, 0.0))
-    m = rotate(quat(r, "object"), (1.0, 0.0, 0.0))
-    return line_angle(math.atan2(t[1], t[0]), math.atan2(m[1], m[0]))
+    return line_angle(axis_yaw(r, "tcp", (1.0, 0.0, 0.0)), axis_yaw(r, "object", (1.0, 0.0, 0.0)))
 
 
 def quartiles(v):
@@ -77,9 +80,8 @@ def lift_index(rows):
     return next((i for i, r in enumerate(rows) if r["object_z"] > z0 + 0.03), None)
 
 
-def tcp_yaw(r):
-    t = rotate(quat(r, "tcp"), (1.0, 0.0, 0.0))
-    return math.atan2(t[1], t[0])
+def read_trace(path):
+    return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(path))]
 
 
 def compare_wrists(out, oracle):
@@ -89,12 +91,13 @@ def compare_wrists(out, oracle):
         o = os.path.join(oracle, "traces", os.path.basename(f))
         if not os.path.exists(o):
             continue
-        p_rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(f))]
-        o_rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(o))]
+        p_rows, o_rows = read_trace(f), read_trace(o)
         lp, lo = lift_index(p_rows), lift_index(o_rows)
         if lp is None or lo is None or "tcp_qw" not in p_rows[0]:
             continue
-        d = (math.degrees(tcp_yaw(p_rows[lp]) - tcp_yaw(o_rows[lo])) + 90.0) % 180.0 - 90.0
+        x = (1.0, 0.0, 0.0)
+        d = math.degrees(axis_yaw(p_rows[lp], "tcp", x) - axis_yaw(o_rows[lo], "tcp", x))
+        d = (d + 90.0) % 180.0 - 90.0
         diffs.append(d)
     if not diffs:
         sys.exit(f"{out}, {oracle}: no seeds lifted in both with orientation columns")
@@ -112,7 +115,7 @@ def main(out, per_episode):
     in_box = []  # (tcp x, y, z, succeeded at the end)
     grips = []  # (grip angle at the lift, succeeded at the end) of every lifted mug
     for f in files:
-        rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(f))]
+        rows = read_trace(f)
         turned = "object_qw" in rows[0]
         name = os.path.basename(f)[len("episode_"):-len(".csv")]
         lift = lift_index(rows)
