@@ -45,6 +45,11 @@ train:
   # Dropout before the encoder's last Linear, training only (spec §4: 0.4; the bundled
   # policies were trained with it).
   encoder_dropout: 0.4
+  # Windows whose last observed frame is before start_frames drawn start_weight times as often
+  # (train/sequence_sampler.h): where the policy must read the scene to choose its first
+  # motion. 0 / 1 = uniform draws (as the bundled policies were trained).
+  start_frames: 0
+  start_weight: 1
 # The policy: the cpu preset's sizes (configs/policy_cpu.yaml says how they were chosen),
 # encoder sized for this task's field.
 policy:

@@ -42,6 +42,8 @@ void TrainConfig::validate() const {
   if (!(augment_yaw_deg >= 0 && augment_yaw_deg <= 180))
     bad("augment_yaw_deg", "must be in [0, 180] degrees");
   if (!(encoder_dropout >= 0 && encoder_dropout < 1)) bad("encoder_dropout", "must be in [0, 1)");
+  if (start_frames < 0) bad("start_frames", "must be >= 0 (0 = off)");
+  if (!(start_weight >= 1 && start_weight <= 100)) bad("start_weight", "must be in [1, 100]");
 }
 
 namespace {
@@ -113,6 +115,10 @@ PolicyTrainer::PolicyTrainer(const PolicyConfig& policy, const TrainConfig& trai
   }
   windows_ = windows_of(train_, policy_);
   val_windows_ = windows_of(val_, policy_);
+  if (cfg_.weights_starts()) {
+    window_cdf_ =
+        start_weighted_cdf(windows_, policy_.n_obs_steps - 1, cfg_.start_frames, cfg_.start_weight);
+  }
   if (windows_.empty()) {
     throw InitError("training: the episodes are too short for horizon " +
                     std::to_string(policy_.horizon));
@@ -149,7 +155,10 @@ std::vector<std::int64_t> PolicyTrainer::draw_windows(std::int64_t k) const {
   kernels::philox_uint32(draw_seed(cfg_.seed, k, kPurposeWindows), 0, 0, words);
   std::vector<std::int64_t> pick(cfg_.batch_size);
   const auto n = static_cast<std::uint64_t>(windows_.size());
-  for (int i = 0; i < cfg_.batch_size; ++i) pick[i] = static_cast<std::int64_t>(words[i] % n);
+  for (int i = 0; i < cfg_.batch_size; ++i) {
+    pick[i] = window_cdf_.empty() ? static_cast<std::int64_t>(words[i] % n)
+                                  : pick_window(window_cdf_, words[i]);
+  }
   return pick;
 }
 

@@ -10,7 +10,8 @@
 // CPU reductions are deterministic for a fixed number of threads).
 //
 // Batches are drawn with replacement (uniform over all sample windows, Diffusion Policy's
-// sequence windows with edge padding); an "epoch" is reported as windows / batch steps.
+// sequence windows with edge padding, unless start_frames weights the episodes' starts); an
+// "epoch" is reported as windows / batch steps.
 #include <torch/torch.h>
 
 #include <atomic>
@@ -56,6 +57,12 @@ struct TrainConfig {
   // Dropout before the encoder's last Linear while training (spec §4: 0.4). Inference never
   // drops, so this changes only how the weights are learned.
   double encoder_dropout = 0.4;
+  // Episode starts drawn more often (train/sequence_sampler.h, start_weighted_cdf): windows
+  // whose last observed frame is before start_frames are start_weight times as likely as the
+  // others. 0 / 1 = uniform, as Diffusion Policy and the bundled policies.
+  std::int64_t start_frames = 0;
+  double start_weight = 1;
+  bool weights_starts() const { return start_frames > 0 && start_weight != 1; }
 
   // Throws InitError naming the field.
   void validate() const;
@@ -132,6 +139,7 @@ class PolicyTrainer {
   TrainConfig cfg_;
   std::vector<EpisodeTensors> train_, val_;
   std::vector<SampleWindow> windows_, val_windows_;
+  std::vector<double> window_cdf_;  // empty: uniform draws (TrainConfig::weights_starts)
   MinMaxNormalizer normalizer_;
   torch::Tensor act_scale_, act_offset_;
   PolicyNet net_{nullptr};

@@ -41,6 +41,23 @@ std::vector<SampleWindow> make_sample_windows(const std::vector<std::int64_t>& e
   return out;
 }
 
+std::vector<double> start_weighted_cdf(const std::vector<SampleWindow>& windows, int current_slot,
+                                       std::int64_t start_frames, double start_weight) {
+  std::vector<double> cdf(windows.size());
+  double total = 0;
+  for (std::size_t i = 0; i < windows.size(); ++i) {
+    total += windows[i].frame_of_slot(current_slot) < start_frames ? start_weight : 1.0;
+    cdf[i] = total;
+  }
+  return cdf;
+}
+
+std::int64_t pick_window(const std::vector<double>& cdf, std::uint32_t word) {
+  const double u = (static_cast<double>(word) + 0.5) / 4294967296.0 * cdf.back();
+  const auto it = std::upper_bound(cdf.begin(), cdf.end(), u);
+  return std::min<std::int64_t>(it - cdf.begin(), static_cast<std::int64_t>(cdf.size()) - 1);
+}
+
 std::vector<bool> validation_mask(int n_episodes, double ratio, std::uint64_t seed) {
   std::vector<bool> mask(static_cast<std::size_t>(std::max(n_episodes, 0)), false);
   if (n_episodes <= 1 || ratio <= 0) return mask;

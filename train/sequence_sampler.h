@@ -30,6 +30,17 @@ std::vector<SampleWindow> make_sample_windows(const std::vector<std::int64_t>& e
                                               const std::vector<bool>& use, int horizon,
                                               int pad_before, int pad_after);
 
+// Drawing windows with unequal weights: the windows whose current frame (sample slot
+// `current_slot`, the last observed one) is before `start_frames` weigh `start_weight`, the
+// others 1. An episode's first frames are where a policy must read the scene to choose its
+// motion (Hang Mug: the wrist's turn towards the mug's handle); later frames can often be
+// predicted from the robot's own motion alone, so uniform draws teach the start little.
+// Returns the cumulative weights (back() = total), for pick_window.
+std::vector<double> start_weighted_cdf(const std::vector<SampleWindow>& windows, int current_slot,
+                                       std::int64_t start_frames, double start_weight);
+// The window a uniform 32-bit word picks under cumulative weights `cdf` (non-empty).
+std::int64_t pick_window(const std::vector<double>& cdf, std::uint32_t word);
+
 // Held-out episodes for validation: round(n * ratio) of them (at least 1 when ratio > 0 and
 // n > 1, never all), chosen by a seeded shuffle so the split is reproducible. Returns the
 // mask of validation episodes.

@@ -10,7 +10,8 @@ TrainConfig parse_train_config(const YAML::Node& root, const std::string& source
   s.allow_only({"steps", "batch_size", "lr", "betas", "weight_decay", "warmup_steps", "ema_power",
                 "ema_max_decay", "grad_clip_norm", "seed", "checkpoint_every", "val_every",
                 "val_batches", "val_ratio", "log_every", "threads", "symmetric_gripper",
-                "augment_shift_m", "augment_yaw_deg", "encoder_dropout"});
+                "augment_shift_m", "augment_yaw_deg", "encoder_dropout", "start_frames",
+                "start_weight"});
   // clang-format on
   s.get("steps", c.steps);
   s.get("batch_size", c.batch_size);
@@ -37,6 +38,8 @@ TrainConfig parse_train_config(const YAML::Node& root, const std::string& source
   s.get("augment_shift_m", c.augment_shift_m);
   s.get("augment_yaw_deg", c.augment_yaw_deg);
   s.get("encoder_dropout", c.encoder_dropout);
+  s.get("start_frames", c.start_frames);
+  s.get("start_weight", c.start_weight);
   try {
     c.validate();
   } catch (const InitError& e) {

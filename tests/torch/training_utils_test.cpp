@@ -63,6 +63,37 @@ TEST(SequenceSampler, ValidationMaskIsSeededAndProper) {
   EXPECT_EQ(std::count(single.begin(), single.end(), true), 0);
 }
 
+// Windows whose current frame (slot 1: n_obs_steps 2) is before frame 4 weigh 3, the others
+// 1: drawn with evenly spread words, the start windows come up 3x as often per window, and
+// every window is reachable.
+TEST(SequenceSampler, StartWeightedDrawsFavourEpisodeStarts) {
+  const auto windows = make_sample_windows({20, 12}, {true, true}, 16, 1, 7);
+  const auto cdf = start_weighted_cdf(windows, 1, 4, 3.0);
+  ASSERT_EQ(cdf.size(), windows.size());
+  std::vector<int> counts(windows.size(), 0);
+  const int draws = 1 << 20;
+  for (int i = 0; i < draws; ++i) {
+    const auto k = pick_window(cdf, static_cast<std::uint32_t>(i) * 4096u);
+    ASSERT_GE(k, 0);
+    ASSERT_LT(k, static_cast<std::int64_t>(windows.size()));
+    ++counts[static_cast<std::size_t>(k)];
+  }
+  int starts = 0;
+  for (std::size_t i = 0; i < windows.size(); ++i) {
+    const bool start = windows[i].frame_of_slot(1) < 4;
+    starts += start;
+    const double expect = draws * (start ? 3.0 : 1.0) / cdf.back();
+    EXPECT_NEAR(counts[i], expect, 0.01 * expect) << "window " << i;
+  }
+  EXPECT_EQ(starts, 8);  // frames 0-3 of both episodes
+  EXPECT_DOUBLE_EQ(cdf.back(), windows.size() + 2.0 * starts);
+  // Weight 1 is uniform; the extreme words stay inside the range.
+  const auto flat = start_weighted_cdf(windows, 1, 4, 1.0);
+  EXPECT_DOUBLE_EQ(flat.back(), static_cast<double>(windows.size()));
+  EXPECT_EQ(pick_window(flat, 0u), 0);
+  EXPECT_EQ(pick_window(flat, 0xFFFFFFFFu), static_cast<std::int64_t>(windows.size()) - 1);
+}
+
 TEST(LrSchedule, WarmupThenHalfCosine) {
   EXPECT_DOUBLE_EQ(cosine_warmup_factor(0, 500, 10500), 0.0);
   EXPECT_DOUBLE_EQ(cosine_warmup_factor(250, 500, 10500), 0.5);
@@ -127,13 +158,17 @@ TEST(TrainConfigYaml, ReadsEveryKeyAndNamesBadOnes) {
   const auto c = parse_train_config(
       YAML::Load("train: {steps: 100, batch_size: 8, lr: 3.0e-4, betas: [0.9, 0.99], seed: 7, "
                  "threads: 1, val_ratio: 0.2, symmetric_gripper: true, augment_shift_m: 0.02, "
-                 "augment_yaw_deg: 5, encoder_dropout: 0}"),
+                 "augment_yaw_deg: 5, encoder_dropout: 0, start_frames: 24, start_weight: 4}"),
       "t.yaml");
   EXPECT_EQ(c.steps, 100);
   EXPECT_TRUE(c.symmetric_gripper);
   EXPECT_DOUBLE_EQ(c.augment_shift_m, 0.02);
   EXPECT_DOUBLE_EQ(c.augment_yaw_deg, 5);
   EXPECT_DOUBLE_EQ(c.encoder_dropout, 0);
+  EXPECT_EQ(c.start_frames, 24);
+  EXPECT_DOUBLE_EQ(c.start_weight, 4);
+  EXPECT_TRUE(c.weights_starts());
+  EXPECT_FALSE(TrainConfig{}.weights_starts());          // uniform unless asked
   EXPECT_DOUBLE_EQ(TrainConfig{}.encoder_dropout, 0.4);  // spec §4
   EXPECT_EQ(c.batch_size, 8);
   EXPECT_DOUBLE_EQ(c.lr, 3e-4);
@@ -155,6 +190,8 @@ TEST(TrainConfigYaml, ReadsEveryKeyAndNamesBadOnes) {
   EXPECT_NE(error_of("train: {betas: [0.9]}").find("train.betas"), std::string::npos);
   EXPECT_NE(error_of("train: {augment_yaw_deg: -1}").find("augment_yaw_deg"), std::string::npos);
   EXPECT_NE(error_of("train: {encoder_dropout: 1}").find("encoder_dropout"), std::string::npos);
+  EXPECT_NE(error_of("train: {start_weight: 0.5}").find("start_weight"), std::string::npos);
+  EXPECT_NE(error_of("train: {start_frames: -1}").find("start_frames"), std::string::npos);
 }
 
 }  // namespace
