@@ -115,13 +115,13 @@ PolicyTrainer::PolicyTrainer(const PolicyConfig& policy, const TrainConfig& trai
   }
   windows_ = windows_of(train_, policy_);
   val_windows_ = windows_of(val_, policy_);
-  if (cfg_.weights_starts()) {
-    window_cdf_ =
-        start_weighted_cdf(windows_, policy_.n_obs_steps - 1, cfg_.start_frames, cfg_.start_weight);
-  }
   if (windows_.empty()) {
     throw InitError("training: the episodes are too short for horizon " +
                     std::to_string(policy_.horizon));
+  }
+  if (cfg_.weights_starts()) {
+    window_cdf_ =
+        start_weighted_cdf(windows_, policy_.n_obs_steps - 1, cfg_.start_frames, cfg_.start_weight);
   }
   // Action statistics over every training frame.
   std::vector<torch::Tensor> acts;
