@@ -19,13 +19,15 @@ in 45-degree bins how many first frames have at least --min-points such points: 
 handle is hidden, the field cannot tell the mug's yaw.
 """
 import argparse
-import csv
 import math
 import os
 import struct
 import sys
 
-TREE_XY = (0.05, 0.22)  # HangMugTask::kTreeX, kTreeY
+# The trace reader, the tree's place and a body axis's direction on the table, as the release
+# analysis has them (run from scripts/, so its folder is on the path).
+from hang_mug_releases import HOLDER_XY, axis_yaw, read_trace
+
 # Mean of the four cameras' xy (CameraRigConfig: target (0, 0.1), radius 0.7, azimuth +-55).
 RIG_XY = (0.7 * math.cos(math.radians(55.0)), 0.1)
 OBJECT_POINTS = 3600  # N_total 4000 - N_gripper 400 (spec section 1.11)
@@ -46,16 +48,13 @@ def handle_points(path, threshold):
     n = len(v) // 6
     x, y, handle = v[0:n], v[n:2 * n], v[3 * n:4 * n]
     return sum(1 for i in range(min(n, OBJECT_POINTS))
-               if math.hypot(x[i] - TREE_XY[0], y[i] - TREE_XY[1]) >= 0.13
+               if math.hypot(x[i] - HOLDER_XY[0], y[i] - HOLDER_XY[1]) >= 0.13
                and handle[i] > threshold)
 
 
 def mug_at_start(trace):
-    r = next(csv.DictReader(open(trace)))
-    qx, qy, qz, qw = (float(r[f"object_q{c}"]) for c in "xyzw")
-    # The mug's +x turned by its orientation, on the table.
-    hx, hy = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy + qw * qz)
-    return float(r["object_x"]), float(r["object_y"]), math.atan2(hy, hx)
+    r = read_trace(trace)[0]
+    return r["object_x"], r["object_y"], axis_yaw(r, "object", (1.0, 0.0, 0.0))
 
 
 def main():
