@@ -66,7 +66,8 @@ void CameraRigConfig::validate() const {
   require(std::lround(full_height * resize_ratio) > 0 && std::lround(full_width * resize_ratio) > 0,
           "resize_ratio", "gives an empty image");
   require(std::isfinite(radius) && radius > 0, "radius", "must be finite and > 0");
-  require(std::isfinite(left_azimuth_deg), "left_azimuth_deg", "must be finite");
+  require(std::isfinite(bottom_azimuth_deg), "bottom_azimuth_deg", "must be finite");
+  require(std::isfinite(top_azimuth_deg), "top_azimuth_deg", "must be finite");
   require(std::isfinite(bottom_height) && std::isfinite(top_height), "bottom_height/top_height",
           "must be finite");
   for (double c : target) require(std::isfinite(c), "target", "must be finite");
@@ -75,10 +76,11 @@ void CameraRigConfig::validate() const {
 std::vector<CameraModel> make_camera_rig(const CameraRigConfig& cfg) {
   cfg.validate();
   std::vector<CameraModel> cams;
-  const double az[2] = {cfg.left_azimuth_deg * kPi / 180.0, -cfg.left_azimuth_deg * kPi / 180.0};
   const double heights[2] = {cfg.bottom_height, cfg.top_height};
   for (int level = 0; level < 2; ++level)
     for (int side = 0; side < 2; ++side) {
+      const double left = (level == 0 ? cfg.bottom_azimuth_deg : cfg.top_azimuth_deg) * kPi / 180.0;
+      const double az = side == 0 ? left : -left;
       CameraModel cam;
       cam.name = kSpecViewNames[level * 2 + side];
       cam.height = static_cast<int>(std::lround(cfg.full_height * cfg.resize_ratio));
@@ -87,12 +89,23 @@ std::vector<CameraModel> make_camera_rig(const CameraRigConfig& cfg) {
       cam.intrinsics.fy = static_cast<float>(cfg.full_fy * cfg.resize_ratio);
       cam.intrinsics.cx = static_cast<float>(cfg.full_cx * cfg.resize_ratio);
       cam.intrinsics.cy = static_cast<float>(cfg.full_cy * cfg.resize_ratio);
-      const Vec3 eye = {cfg.target[0] + cfg.radius * std::cos(az[side]),
-                        cfg.target[1] + cfg.radius * std::sin(az[side]), heights[level]};
+      const Vec3 eye = {cfg.target[0] + cfg.radius * std::cos(az),
+                        cfg.target[1] + cfg.radius * std::sin(az), heights[level]};
       cam.world_in_camera = look_at(eye, cfg.target);
       cams.push_back(cam);
     }
   return cams;
+}
+
+CameraRigConfig camera_rig_preset(const std::string& name) {
+  CameraRigConfig cfg;
+  if (name == "front") return cfg;
+  if (name == "around") {
+    cfg.name = name;
+    cfg.top_azimuth_deg = 125.0;
+    return cfg;
+  }
+  throw InitError("camera rig '" + name + "': unknown (front or around)");
 }
 
 }  // namespace gendp::sim

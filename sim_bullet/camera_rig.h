@@ -48,6 +48,8 @@ inline const std::array<const char*, 4> kSpecViewNames = {"left_bottom_view", "r
 // the workspace seen from +x (the side opposite the robot base, which sits at -x), "right"
 // the -y side; "bottom" low and "top" high. Every camera looks at `target`.
 struct CameraRigConfig {
+  // The named rig it came from (camera_rig_preset); demonstrations and eval.json record it.
+  std::string name = "front";
   // Full-resolution camera (spec §1.1: recorded at 480 x 640, resized by resize_ratio).
   int full_height = 480, full_width = 640;
   double full_fx = 606.0, full_fy = 606.0;  // ~RealSense D415 colour at 640 x 480
@@ -56,8 +58,11 @@ struct CameraRigConfig {
 
   Vec3 target = {0.0, 0.1, 0.08};  // workspace centre the views aim at (m, world)
   double radius = 0.70;            // horizontal distance of every camera from target
-  double left_azimuth_deg = 55.0;  // from +x towards +y; right views use -left_azimuth
-  double bottom_height = 0.25;     // camera z (m)
+  // Azimuth of the left views, from +x towards +y; right views use its negative. Bottom and
+  // top views apart, so one pair can look from the robot's side (> 90 degrees).
+  double bottom_azimuth_deg = 55.0;
+  double top_azimuth_deg = 55.0;
+  double bottom_height = 0.25;  // camera z (m)
   double top_height = 0.65;
 
   // Throws InitError naming the field (sizes > 0, focal lengths > 0, finite, ratio in
@@ -67,5 +72,15 @@ struct CameraRigConfig {
 
 // The 4 spec views in kSpecViewNames order.
 std::vector<CameraModel> make_camera_rig(const CameraRigConfig& config = {});
+
+// The twin's named rigs (`gendp collect / eval --camera-rig`):
+//   "front"  (the default): all four cameras on the +x side, at +-55 degrees. A mug on the -y
+//            side whose handle points away from the near pair shows no handle (the tree hides
+//            it from the far pair).
+//   "around": the bottom pair as "front", the top pair at +-125 degrees, beside the robot
+//            base: every side of the workspace faces a camera.
+// Throws InitError naming the rig for any other name.
+CameraRigConfig camera_rig_preset(const std::string& name);
+inline const std::array<const char*, 2> kCameraRigNames = {"front", "around"};
 
 }  // namespace gendp::sim

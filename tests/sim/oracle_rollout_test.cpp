@@ -74,6 +74,30 @@ TEST(DemoProvenance, NamesAligningPadsTurnedOff) {
       << off;
 }
 
+// A demonstration made with another rig than the default records the rig's cameras and
+// says which rig it was; the default rig's provenance is the one above, unchanged.
+TEST(OracleRollout, AroundRigIsRecordedInTheViewsAndTheProvenance) {
+  TaskConfig cfg;
+  RolloutOptions opt;
+  opt.cameras = camera_rig_preset("around");
+  opt.cameras.resize_ratio = 0.125;
+  OracleRollout rollout("insert_pencil", cfg, opt);
+  const RolloutResult r = rollout.run(2);
+  ASSERT_TRUE(r.success);
+  EXPECT_NE(r.episode.provenance.find("oracle grasp mode 2; camera rig around; twin revision"),
+            std::string::npos)
+      << r.episode.provenance;
+  const auto cams = make_camera_rig(opt.cameras);
+  ASSERT_EQ(r.episode.views.size(), cams.size());
+  for (std::size_t v = 0; v < cams.size(); ++v) {
+    EXPECT_EQ(r.episode.views[v].name, cams[v].name);
+    const auto e = cams[v].extrinsic_matrix();
+    for (int i = 0; i < 16; ++i) ASSERT_NEAR(r.episode.views[v].extrinsic[i], e[i], 1e-12) << v;
+  }
+  // The top views stand on the robot's side of the workspace (x < 0).
+  EXPECT_LT(cams[2].camera_in_world().t[0], 0.0);
+}
+
 TEST(OracleRollout, SuccessfulEpisodeRoundTripsThroughTheEpisodeFile) {
   TaskConfig cfg;
   RolloutOptions opt;

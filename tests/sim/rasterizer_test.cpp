@@ -378,7 +378,8 @@ TEST(CameraRig, SpecViewsWithHalfResolutionIntrinsicsAimedAtTheTarget) {
     EXPECT_EQ(e[12], 0.0);
     EXPECT_EQ(e[15], 1.0);
     const RigidTransform w = c.camera_in_world();
-    const double az = (i % 2 == 0 ? 1 : -1) * cfg.left_azimuth_deg * M_PI / 180;
+    const double az =
+        (i % 2 == 0 ? 1 : -1) * (i < 2 ? cfg.bottom_azimuth_deg : cfg.top_azimuth_deg) * M_PI / 180;
     EXPECT_NEAR(w.t[0], cfg.target[0] + cfg.radius * std::cos(az), 1e-9);
     EXPECT_NEAR(w.t[1], cfg.target[1] + cfg.radius * std::sin(az), 1e-9);
     EXPECT_NEAR(w.t[2], i < 2 ? cfg.bottom_height : cfg.top_height, 1e-9);
@@ -409,6 +410,40 @@ TEST(CameraRig, SpecViewsWithHalfResolutionIntrinsicsAimedAtTheTarget) {
   EXPECT_EQ(make_camera_rig(cfg)[0].width, 640);
   cfg.radius = 0;
   EXPECT_THROW(make_camera_rig(cfg), InitError);
+}
+
+TEST(CameraRig, AroundRigPutsTheTopPairOnTheRobotsSide) {
+  const auto front = make_camera_rig(camera_rig_preset("front"));
+  const auto around = make_camera_rig(camera_rig_preset("around"));
+  const CameraRigConfig def;
+  ASSERT_EQ(around.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(around[i].name, front[i].name);
+    const RigidTransform a = around[i].camera_in_world(),
+                         f = make_camera_rig(def)[i].camera_in_world();
+    if (i < 2) {  // bottom pair unchanged, bit for bit
+      EXPECT_EQ(around[i].extrinsic_matrix(), front[i].extrinsic_matrix());
+      EXPECT_EQ(front[i].extrinsic_matrix(), make_camera_rig(def)[i].extrinsic_matrix());
+    } else {  // top pair: behind the workspace centre seen from +x, same side in y and height
+      EXPECT_GT(f.t[0], def.target[0]);
+      EXPECT_LT(a.t[0], def.target[0] - 0.3);
+      EXPECT_EQ(a.t[1] > def.target[1], f.t[1] > def.target[1]);
+      EXPECT_NEAR(a.t[2], def.top_height, 1e-9);
+      // Still aimed at the target.
+      const auto t = around[i].project(def.target);
+      EXPECT_NEAR(t[0], around[i].intrinsics.cx, 1e-6);
+      EXPECT_NEAR(t[1], around[i].intrinsics.cy, 1e-6);
+    }
+  }
+  try {
+    camera_rig_preset("ring");
+    FAIL() << "unknown rig accepted";
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("'ring'"), std::string::npos) << e.what();
+  }
+  CameraRigConfig bad;
+  bad.top_azimuth_deg = std::nan("");
+  EXPECT_THROW(make_camera_rig(bad), InitError);
 }
 
 TEST(CameraRig, HalfResolutionRenderEqualsEverySecondPixelOfTheFullRender) {

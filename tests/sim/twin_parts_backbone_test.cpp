@@ -51,7 +51,7 @@ Features features_of(const ObjectInstance& inst, std::uint16_t instance_label, d
   close.radius = 0.25;
   close.bottom_height = 0.1;
   close.top_height = 0.3;
-  close.left_azimuth_deg = 20;
+  close.bottom_azimuth_deg = close.top_azimuth_deg = 20;
   for (const CameraModel& cam : make_camera_rig(close)) {
     RenderedView v(240, 320);
     raster.render(scene, cam, Lighting{}, v.outputs());

@@ -56,7 +56,7 @@ struct CollectArgs {
   std::string task = "hang_mug", split = "train", fixture = "train", out, shard = "0/1";
   std::int64_t episodes = 200, seed_start = 0, traces = 0;
   bool no_images = false;
-  std::string takeover_policy;
+  std::string takeover_policy, camera_rig = "front";
   int takeover_delay_max = 120, threads = 0;
   std::string takeover_at_step;  // "A:B", empty: the delay after the lift
   sim::ActionNoiseConfig noise;
@@ -108,6 +108,7 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
   twin.robot_urdf = tc.field.robot.urdf;
   sim::PolicyRolloutOptions opt;
   opt.record_takeover = true;
+  opt.cameras = sim::camera_rig_preset(a.camera_rig);
   sim::PolicyRollout rollout(a.task, twin, *bundle.model, tc.field.pipeline,
                              backbone.backbone.get(), tc.refs, pool, opt);
   std::int64_t mine = 0;
@@ -135,7 +136,8 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
       ep.demo.provenance = sim::demo_provenance(
           a.task, twin, seed,
           "policy " + a.takeover_policy + " drove the arm, the oracle took over at episode step " +
-              std::to_string(ep.takeover_step) + " (recorded from there)");
+              std::to_string(ep.takeover_step) + " (recorded from there)" +
+              (a.camera_rig == "front" ? "" : "; camera rig " + a.camera_rig));
       write_episode(episode_path(a.out, static_cast<std::int64_t>(seed)), ep.demo);
       frames += ep.demo.frames;
       ++written;
@@ -176,6 +178,7 @@ void run_collect(const CollectArgs& a) {
   sim::RolloutOptions opt;
   opt.record_images = !a.no_images;
   opt.action_noise = a.noise;
+  opt.cameras = sim::camera_rig_preset(a.camera_rig);
   a.noise.validate();
   sim::OracleRollout rollout(a.task, cfg, opt);  // InitError for an unknown task / split
 
@@ -243,6 +246,9 @@ void register_collect_command(CLI::App& app) {
   cmd->add_option("--episodes", args->episodes, "number of seeds to run (before sharding)");
   cmd->add_option("--seed-start", args->seed_start, "first seed");
   cmd->add_option("--out", args->out, "output folder (created if missing)");
+  cmd->add_option("--camera-rig", args->camera_rig,
+                  "the twin's camera rig: front (default, all four on the +x side) or around "
+                  "(top pair beside the robot base; sim_bullet/camera_rig.h)");
   cmd->add_option("--shard", args->shard, "k/n: run the seeds with index % n == k");
   cmd->add_option("--traces", args->traces,
                   "write per-step CSV traces (TCP, gripper, object position, success, object and "

@@ -37,6 +37,7 @@ namespace fs = std::filesystem;
 
 struct EvalArgs {
   std::string policy, task, split = "test", fixture = "train", out, shard = "0/1";
+  std::string camera_rig = "front";
   std::int64_t episodes = 50, seed_start = 100000;
   int videos = 3, traces = 3, threads = 0, video_view = 2, stop_on_success = 0, action_steps = 0;
   int oracle_takeover = -1, oracle_takeover_at_step = -1;
@@ -95,6 +96,7 @@ void run_eval(const EvalArgs& a) {
   twin.fixture = a.fixture;  // validated with the rest of the twin's config by the task
   twin.robot_urdf = tc.field.robot.urdf;
   sim::PolicyRolloutOptions opt;
+  opt.cameras = sim::camera_rig_preset(a.camera_rig);
   opt.video_view = a.videos > 0 ? a.video_view : -1;
   opt.keep_first_field = true;
   opt.stable_success_steps = a.stop_on_success;
@@ -215,6 +217,7 @@ void run_eval(const EvalArgs& a) {
                                  {"backbone", label},
                                  {"twin_revision", sim::kTwinRevision},
                                  {"grasp_assist_aligns", twin.grasp_assist_aligns},
+                                 {"camera_rig", a.camera_rig},
                                  {"seed_start", a.seed_start},
                                  {"episodes_requested", a.episodes},
                                  {"shard", a.shard},
@@ -345,6 +348,9 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--seed-start", a->seed_start,
                   "First seed (demonstrations use seeds from 0: keep them apart)")
       ->capture_default_str();
+  cmd->add_option("--camera-rig", a->camera_rig,
+                  "the twin's camera rig, as the policy's demonstrations were collected: front "
+                  "(default) or around (sim_bullet/camera_rig.h)");
   cmd->add_option("--shard", a->shard, "k/n: run the seeds whose index i has i % n == k")
       ->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder: eval.json, eval.md, videos/, field/")

@@ -49,7 +49,7 @@ void run(const std::string& out, const std::string& only) {
     const bool tall = c == Category::kMugTree, long_obj = c == Category::kPencil;
     close.target = {0.0, 0.0, tall ? 0.15 : 0.04};
     close.radius = tall ? 0.55 : long_obj ? 0.2 : 0.17;
-    close.left_azimuth_deg = 30;
+    close.bottom_azimuth_deg = close.top_azimuth_deg = 30;
     close.top_height = tall ? 0.4 : 0.16;
     const sim::CameraModel cam = make_camera_rig(close)[2];
     Rasterizer raster({});
