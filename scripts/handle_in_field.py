@@ -16,7 +16,9 @@ whose handle channel exceeds --threshold, and the handle's direction on the tabl
 +x, sim_bullet/mug_model.h) against the direction from the mug to the middle of the camera
 rig (sim_bullet/camera_rig.h: all four cameras stand on the +x side of the workspace). Prints
 in 45-degree bins how many first frames have at least --min-points such points: where the
-handle is hidden, the field cannot tell the mug's yaw.
+handle is hidden, the field cannot tell the mug's yaw. The bins are against the default
+("front") rig's direction whatever rig the fields were rendered with (`gendp collect
+--camera-rig`), so two rigs' counts compare bin by bin.
 """
 import argparse
 import math

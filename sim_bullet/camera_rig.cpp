@@ -71,6 +71,7 @@ void CameraRigConfig::validate() const {
   require(std::isfinite(bottom_height) && std::isfinite(top_height), "bottom_height/top_height",
           "must be finite");
   for (double c : target) require(std::isfinite(c), "target", "must be finite");
+  for (double c : top_target) require(std::isfinite(c), "top_target", "must be finite");
 }
 
 std::vector<CameraModel> make_camera_rig(const CameraRigConfig& cfg) {
@@ -89,9 +90,10 @@ std::vector<CameraModel> make_camera_rig(const CameraRigConfig& cfg) {
       cam.intrinsics.fy = static_cast<float>(cfg.full_fy * cfg.resize_ratio);
       cam.intrinsics.cx = static_cast<float>(cfg.full_cx * cfg.resize_ratio);
       cam.intrinsics.cy = static_cast<float>(cfg.full_cy * cfg.resize_ratio);
-      const Vec3 eye = {cfg.target[0] + cfg.radius * std::cos(az),
-                        cfg.target[1] + cfg.radius * std::sin(az), heights[level]};
-      cam.world_in_camera = look_at(eye, cfg.target);
+      const Vec3& aim = level == 0 ? cfg.target : cfg.top_target;
+      const Vec3 eye = {aim[0] + cfg.radius * std::cos(az), aim[1] + cfg.radius * std::sin(az),
+                        heights[level]};
+      cam.world_in_camera = look_at(eye, aim);
       cams.push_back(cam);
     }
   return cams;
@@ -103,6 +105,7 @@ CameraRigConfig camera_rig_preset(const std::string& name) {
   if (name == "around") {
     cfg.name = name;
     cfg.top_azimuth_deg = 125.0;
+    cfg.top_target = {0.0, -0.05, 0.08};
     return cfg;
   }
   throw InitError("camera rig '" + name + "': unknown (front or around)");

@@ -46,7 +46,8 @@ inline const std::array<const char*, 4> kSpecViewNames = {"left_bottom_view", "r
 
 // Rig geometry: cameras on a circle around the workspace centre. "left" is the +y side of
 // the workspace seen from +x (the side opposite the robot base, which sits at -x), "right"
-// the -y side; "bottom" low and "top" high. Every camera looks at `target`.
+// the -y side; "bottom" low and "top" high. The bottom pair looks at `target`, the top pair at
+// `top_target`, each from `radius` away.
 struct CameraRigConfig {
   // The named rig it came from (camera_rig_preset); demonstrations and eval.json record it.
   std::string name = "front";
@@ -56,8 +57,9 @@ struct CameraRigConfig {
   double full_cx = 320.0, full_cy = 240.0;
   double resize_ratio = 0.5;  // rendered size = round(full * ratio); K scaled by it
 
-  Vec3 target = {0.0, 0.1, 0.08};  // workspace centre the views aim at (m, world)
-  double radius = 0.70;            // horizontal distance of every camera from target
+  Vec3 target = {0.0, 0.1, 0.08};      // workspace centre the views aim at (m, world)
+  Vec3 top_target = {0.0, 0.1, 0.08};  // the top pair's (the same in the default rig)
+  double radius = 0.70;                // horizontal distance of every camera from target
   // Azimuth of the left views, from +x towards +y; right views use its negative. Bottom and
   // top views apart, so one pair can look from the robot's side (> 90 degrees).
   double bottom_azimuth_deg = 55.0;
@@ -78,7 +80,8 @@ std::vector<CameraModel> make_camera_rig(const CameraRigConfig& config = {});
 //            side whose handle points away from the near pair shows no handle (the tree hides
 //            it from the far pair).
 //   "around": the bottom pair as "front", the top pair at +-125 degrees, beside the robot
-//            base: every side of the workspace faces a camera.
+//            base, aimed 15 cm further to -y (between the mugs' area and the tree, so the
+//            near top view frames the mugs): every side of a mug faces a camera.
 // Throws InitError naming the rig for any other name.
 CameraRigConfig camera_rig_preset(const std::string& name);
 inline const std::array<const char*, 2> kCameraRigNames = {"front", "around"};

@@ -429,8 +429,10 @@ TEST(CameraRig, AroundRigPutsTheTopPairOnTheRobotsSide) {
       EXPECT_LT(a.t[0], def.target[0] - 0.3);
       EXPECT_EQ(a.t[1] > def.target[1], f.t[1] > def.target[1]);
       EXPECT_NEAR(a.t[2], def.top_height, 1e-9);
-      // Still aimed at the target.
-      const auto t = around[i].project(def.target);
+      // Aimed at the top pair's target, between the mugs' area and the tree.
+      const Vec3 aim = camera_rig_preset("around").top_target;
+      EXPECT_LT(aim[1], def.target[1]);
+      const auto t = around[i].project(aim);
       EXPECT_NEAR(t[0], around[i].intrinsics.cx, 1e-6);
       EXPECT_NEAR(t[1], around[i].intrinsics.cy, 1e-6);
     }
