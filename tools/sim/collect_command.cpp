@@ -44,6 +44,7 @@
 #include "sim_bullet/oracle_rollout.h"
 #include "sim_bullet/policy_rollout.h"
 #include "support/command_args.h"
+#include "support/demo_camera_rig.h"
 #include "support/policy_bundle.h"
 #include "support/progress_bar.h"
 
@@ -56,7 +57,7 @@ struct CollectArgs {
   std::string task = "hang_mug", split = "train", fixture = "train", out, shard = "0/1";
   std::int64_t episodes = 200, seed_start = 0, traces = 0;
   bool no_images = false;
-  std::string takeover_policy, camera_rig = "front";
+  std::string takeover_policy, camera_rig;  // "" = front (a takeover policy's own rig)
   int takeover_delay_max = 120, threads = 0;
   std::string takeover_at_step;  // "A:B", empty: the delay after the lift
   sim::ActionNoiseConfig noise;
@@ -108,7 +109,11 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
   twin.robot_urdf = tc.field.robot.urdf;
   sim::PolicyRolloutOptions opt;
   opt.record_takeover = true;
-  opt.cameras = sim::camera_rig_preset(a.camera_rig);
+  // The takeover policy sees the cameras it was trained with; the oracle's part is recorded
+  // with them too.
+  const std::string camera_rig =
+      resolve_camera_rig(a.camera_rig, bundle.camera_rig, a.takeover_policy);
+  opt.cameras = sim::camera_rig_preset(camera_rig);
   sim::PolicyRollout rollout(a.task, twin, *bundle.model, tc.field.pipeline,
                              backbone.backbone.get(), tc.refs, pool, opt);
   std::int64_t mine = 0;
@@ -137,7 +142,7 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
           a.task, twin, seed,
           "policy " + a.takeover_policy + " drove the arm, the oracle took over at episode step " +
               std::to_string(ep.takeover_step) + " (recorded from there)" +
-              (a.camera_rig == "front" ? "" : "; camera rig " + a.camera_rig));
+              (camera_rig == "front" ? "" : "; camera rig " + camera_rig));
       write_episode(episode_path(a.out, static_cast<std::int64_t>(seed)), ep.demo);
       frames += ep.demo.frames;
       ++written;
@@ -178,7 +183,7 @@ void run_collect(const CollectArgs& a) {
   sim::RolloutOptions opt;
   opt.record_images = !a.no_images;
   opt.action_noise = a.noise;
-  opt.cameras = sim::camera_rig_preset(a.camera_rig);
+  opt.cameras = sim::camera_rig_preset(a.camera_rig.empty() ? "front" : a.camera_rig);
   a.noise.validate();
   sim::OracleRollout rollout(a.task, cfg, opt);  // InitError for an unknown task / split
 

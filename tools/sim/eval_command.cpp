@@ -27,6 +27,7 @@
 #include "sim_bullet/policy_rollout.h"
 #include "sim_bullet/twin_revision.h"
 #include "support/command_args.h"
+#include "support/demo_camera_rig.h"
 #include "support/field_picture_set.h"
 #include "support/policy_bundle.h"
 
@@ -37,7 +38,7 @@ namespace fs = std::filesystem;
 
 struct EvalArgs {
   std::string policy, task, split = "test", fixture = "train", out, shard = "0/1";
-  std::string camera_rig = "front";
+  std::string camera_rig;  // "" = the policy's (support/demo_camera_rig.h)
   std::int64_t episodes = 50, seed_start = 100000;
   int videos = 3, traces = 3, threads = 0, video_view = 2, stop_on_success = 0, action_steps = 0;
   int oracle_takeover = -1, oracle_takeover_at_step = -1;
@@ -96,7 +97,8 @@ void run_eval(const EvalArgs& a) {
   twin.fixture = a.fixture;  // validated with the rest of the twin's config by the task
   twin.robot_urdf = tc.field.robot.urdf;
   sim::PolicyRolloutOptions opt;
-  opt.cameras = sim::camera_rig_preset(a.camera_rig);
+  const std::string camera_rig = resolve_camera_rig(a.camera_rig, bundle.camera_rig, a.policy);
+  opt.cameras = sim::camera_rig_preset(camera_rig);
   opt.video_view = a.videos > 0 ? a.video_view : -1;
   opt.keep_first_field = true;
   opt.stable_success_steps = a.stop_on_success;
@@ -105,9 +107,10 @@ void run_eval(const EvalArgs& a) {
   sim::PolicyRollout rollout(task, twin, *bundle.model, tc.field.pipeline, backbone.backbone.get(),
                              tc.refs, pool, opt);
   const std::string label = tc.backbone_label();
-  std::printf("eval %s (%s split, %s fixture) with %s: backbone %s, %s, %d thread(s)\n",
-              task.c_str(), a.split.c_str(), a.fixture.c_str(), a.policy.c_str(), label.c_str(),
-              sampler.c_str(), tc.policy.threads);
+  std::printf(
+      "eval %s (%s split, %s fixture, camera rig %s) with %s: backbone %s, %s, %d thread(s)\n",
+      task.c_str(), a.split.c_str(), a.fixture.c_str(), camera_rig.c_str(), a.policy.c_str(),
+      label.c_str(), sampler.c_str(), tc.policy.threads);
 
   nlohmann::json episodes = nlohmann::json::array();
   std::map<std::string, std::pair<int, int>> per_instance;  // instance -> (successes, runs)
@@ -217,7 +220,7 @@ void run_eval(const EvalArgs& a) {
                                  {"backbone", label},
                                  {"twin_revision", sim::kTwinRevision},
                                  {"grasp_assist_aligns", twin.grasp_assist_aligns},
-                                 {"camera_rig", a.camera_rig},
+                                 {"camera_rig", camera_rig},
                                  {"seed_start", a.seed_start},
                                  {"episodes_requested", a.episodes},
                                  {"shard", a.shard},
@@ -254,7 +257,8 @@ void run_eval(const EvalArgs& a) {
   std::ofstream md(fs::path(a.out) / "eval.md");
   char line[512];
   md << "# Evaluation: " << task << ", " << a.split << " instances, " << a.fixture
-     << " fixture (twin revision " << sim::kTwinRevision << ")\n\n";
+     << " fixture (twin revision " << sim::kTwinRevision << ", camera rig " << camera_rig
+     << ")\n\n";
   md << "Policy `" << a.policy << "`, backbone **" << label << "**, seeds " << a.seed_start << " - "
      << (a.seed_start + a.episodes - 1) << " (shard " << a.shard << "); " << sampler << ", "
      << tc.policy.n_action_steps << " of each chunk's " << tc.policy.horizon << " actions executed"
@@ -349,8 +353,9 @@ void register_eval_command(CLI::App& app) {
                   "First seed (demonstrations use seeds from 0: keep them apart)")
       ->capture_default_str();
   cmd->add_option("--camera-rig", a->camera_rig,
-                  "the twin's camera rig, as the policy's demonstrations were collected: front "
-                  "(default) or around (sim_bullet/camera_rig.h)");
+                  "the twin's camera rig: front or around (sim_bullet/camera_rig.h); default: "
+                  "the one the policy's demonstrations were rendered with (front if its file "
+                  "does not say), another is an error");
   cmd->add_option("--shard", a->shard, "k/n: run the seeds whose index i has i % n == k")
       ->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder: eval.json, eval.md, videos/, field/")

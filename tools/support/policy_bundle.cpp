@@ -8,6 +8,7 @@
 #include "core/init_error.h"
 #include "core/policy_weights.h"
 #include "core/safetensors.h"
+#include "support/demo_camera_rig.h"
 
 namespace gendp::tools {
 namespace {
@@ -37,6 +38,8 @@ PolicyBundle load_policy_bundle(const std::string& path, int threads,
     }
     b.task =
         task_config_from_text(it->second, path + " [" + kTaskConfigMetadataKey + "]", overrides);
+    if (const auto rig = file.metadata().find(kCameraRigMetadataKey); rig != file.metadata().end())
+      b.camera_rig = rig->second;
   }
   if (threads > 0) b.task.policy.threads = threads;
   b.model = PolicyModel::load(path, b.task.policy);

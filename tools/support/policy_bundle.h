@@ -17,6 +17,8 @@ struct PolicyBundle {
   std::string path;
   TaskConfig task;
   std::unique_ptr<const PolicyModel> model;
+  // The twin camera rig of its demonstrations (support/demo_camera_rig.h); "" = not recorded.
+  std::string camera_rig;
 };
 
 // InitError naming the file: unreadable, no task config in the metadata, or weights that do

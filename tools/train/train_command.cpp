@@ -11,6 +11,7 @@
 #include "core/reference_descriptors.h"
 #include "platform/heap_reuse.h"
 #include "platform/training_curves.h"
+#include "support/demo_camera_rig.h"
 #include "support/progress_bar.h"
 #include "support/task_config.h"
 #include "train/episode_dataset.h"
@@ -69,6 +70,13 @@ void run_train(const TrainOptions& o) {
   std::vector<std::string> train_files, val_files;
   for (std::size_t i = 0; i < files.size(); ++i)
     (val_mask[i] ? val_files : train_files).push_back(files[i]);
+  // The cameras the demonstrations were rendered with travel with the policy, so that eval
+  // renders the same ones (support/demo_camera_rig.h).
+  auto metadata = task.policy_metadata();
+  if (const std::string rig = demonstrations_camera_rig(files); !rig.empty()) {
+    metadata[kCameraRigMetadataKey] = rig;
+    std::fprintf(stderr, "demonstrations: twin camera rig %s\n", rig.c_str());
+  }
 
   train::DatasetSpec spec;
   spec.pipeline = task.field.pipeline;
@@ -120,7 +128,7 @@ void run_train(const TrainOptions& o) {
     const std::string path =
         (fs::path(o.out) / ("policy_step_" + std::to_string(start) + ".safetensors")).string();
     auto ema = trainer.ema_network();
-    train::export_policy(ema, trainer.action_normalizer(), path, task.policy_metadata());
+    train::export_policy(ema, trainer.action_normalizer(), path, metadata);
     std::printf("wrote %s (EMA weights of step %lld)\n", path.c_str(),
                 static_cast<long long>(start));
     return;
@@ -156,7 +164,7 @@ void run_train(const TrainOptions& o) {
   }
   const std::string policy_path = (fs::path(o.out) / "policy.safetensors").string();
   auto ema = trainer.ema_network();
-  train::export_policy(ema, trainer.action_normalizer(), policy_path, task.policy_metadata());
+  train::export_policy(ema, trainer.action_normalizer(), policy_path, metadata);
   std::printf("wrote %s (EMA weights, action normaliser, task config; backbone %s)\n",
               policy_path.c_str(), task.backbone_label().c_str());
 }
