@@ -84,6 +84,5 @@ std::vector<CameraModel> make_camera_rig(const CameraRigConfig& config = {});
 //            near top view frames the mugs): every side of a mug faces a camera.
 // Throws InitError naming the rig for any other name.
 CameraRigConfig camera_rig_preset(const std::string& name);
-inline const std::array<const char*, 2> kCameraRigNames = {"front", "around"};
 
 }  // namespace gendp::sim
