@@ -13,8 +13,10 @@ namespace gendp::sim {
 
 // "twin demonstration: task T, split S, fixture F, seed N; <how>; twin revision R, oracle
 // revision O". `how` says what drove the arm (e.g. "oracle grasp mode 1"); "twin revision R
-// without aligning pads" when TaskConfig::grasp_assist_aligns was turned off.
+// without aligning pads" when TaskConfig::grasp_assist_aligns was turned off; "; camera rig NAME"
+// after `how` for a rig other than the default "front" (sim_bullet/camera_rig.h; read back by
+// tools/support/demo_camera_rig.h).
 std::string demo_provenance(const std::string& task, const TaskConfig& config, std::uint64_t seed,
-                            const std::string& how);
+                            const std::string& how, const std::string& camera_rig = "front");
 
 }  // namespace gendp::sim

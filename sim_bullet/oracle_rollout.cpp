@@ -77,9 +77,7 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
                   options_.action_noise.position_sigma_m, options_.action_noise.correlation);
     how += noise_text;
   }
-  // The default rig is left unsaid, so the provenance of front-rig demonstrations is unchanged.
-  if (options_.cameras.name != "front") how += "; camera rig " + options_.cameras.name;
-  e.provenance = demo_provenance(name_, task.config(), seed, how);
+  e.provenance = demo_provenance(name_, task.config(), seed, how, options_.cameras.name);
   if (options_.record_images && cameras_.recorded_frames() != e.frames) {
     throw InitError("sim::OracleRollout: recorded frames differ from steps");
   }

@@ -141,8 +141,8 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
       ep.demo.provenance = sim::demo_provenance(
           a.task, twin, seed,
           "policy " + a.takeover_policy + " drove the arm, the oracle took over at episode step " +
-              std::to_string(ep.takeover_step) + " (recorded from there)" +
-              (camera_rig == "front" ? "" : "; camera rig " + camera_rig));
+              std::to_string(ep.takeover_step) + " (recorded from there)",
+          camera_rig);
       write_episode(episode_path(a.out, static_cast<std::int64_t>(seed)), ep.demo);
       frames += ep.demo.frames;
       ++written;
