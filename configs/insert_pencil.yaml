@@ -62,6 +62,10 @@ policy:
   n_action_steps: 8
   arms: 1
   threads: 2
+  # Twin state appended to the global condition: none (the published policy), or
+  # object_yaw, the object's yaw at reset as (cos, sin): a twin-only diagnostic that deploy
+  # refuses (core/policy_config.h).
+  privileged: none
   encoder:
     num_points: 1000
     in_channels: 4

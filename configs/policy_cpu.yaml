@@ -19,6 +19,10 @@ policy:
   n_action_steps: 8
   arms: 1
   threads: 2
+  # Twin state appended to the global condition: none (the published policy), or
+  # object_yaw, the object's yaw at reset as (cos, sin): a twin-only diagnostic that deploy
+  # refuses (core/policy_config.h).
+  privileged: none
   encoder:
     num_points: 1000          # as the paper's pencil task
     in_channels: 4            # xyz + 1 semantic channel

@@ -1,5 +1,6 @@
 #include "core/policy.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -131,7 +132,8 @@ std::span<const ArmAction> PolicyData::execute_decoded() const {
       static_cast<std::size_t>(c.n_action_steps * c.arms));
 }
 
-void PolicyData::encode(std::span<const float* const> frames, Executor& ex) {
+void PolicyData::encode(std::span<const float* const> frames, Executor& ex,
+                        std::span<const float> privileged) {
   const PolicyConfig& c = model_.config();
   const auto workers = static_cast<std::int64_t>(encoder_buffers_.size());
   const auto out_dim = static_cast<std::size_t>(c.encoder.feature_dim());
@@ -149,6 +151,10 @@ void PolicyData::encode(std::span<const float* const> frames, Executor& ex) {
   } else {
     run(0, workers);
   }
+  const std::size_t features = static_cast<std::size_t>(c.n_obs_steps) * out_dim;
+  const std::size_t tail = std::min(privileged.size(), global_cond_.size() - features);
+  if (tail > 0)
+    std::memcpy(global_cond_.data() + features, privileged.data(), tail * sizeof(float));
 }
 
 void PolicyData::predict_noise(const float* x, float t, const float* global_cond, float* eps,
@@ -218,11 +224,18 @@ StepStatus policy_sample_with_noise(const PolicyModel& model, PolicyData& data,
 }
 
 StepStatus policy_step(const PolicyModel& model, PolicyData& data,
-                       std::span<const float* const> frames, std::uint64_t seed, Executor& ex) {
+                       std::span<const float* const> frames, std::uint64_t seed, Executor& ex,
+                       std::span<const float> privileged) {
   const PolicyConfig& c = model.config();
   data.has_action_ = false;
   if (frames.size() != static_cast<std::size_t>(c.n_obs_steps)) {
     return {StepCode::kBadInput, "frame count differs from n_obs_steps"};
+  }
+  if (privileged.size() != static_cast<std::size_t>(c.privileged_dim())) {
+    return {StepCode::kBadInput, "privileged state length differs from privileged_dim"};
+  }
+  if (!all_finite(privileged.data(), privileged.size())) {
+    return {StepCode::kNonFiniteInput, "privileged state"};
   }
   const auto n = static_cast<std::size_t>(c.encoder.in_channels) *
                  static_cast<std::size_t>(c.encoder.num_points);
@@ -232,7 +245,7 @@ StepStatus policy_step(const PolicyModel& model, PolicyData& data,
     finite &= all_finite(f, n);
   }
   if (!finite) return {StepCode::kNonFiniteInput, "field observation"};
-  data.encode(frames, ex);
+  data.encode(frames, ex, privileged);
   return policy_sample(model, data, data.global_cond_.data(), seed, ex);
 }
 

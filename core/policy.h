@@ -39,8 +39,8 @@ namespace gendp {
 class PolicyModel;
 class PolicyData;
 StepStatus policy_step(const PolicyModel& model, PolicyData& data,
-                       std::span<const float* const> frames, std::uint64_t seed,
-                       Executor& executor);
+                       std::span<const float* const> frames, std::uint64_t seed, Executor& executor,
+                       std::span<const float> privileged = {});
 StepStatus policy_sample(const PolicyModel& model, PolicyData& data, const float* global_cond,
                          std::uint64_t seed, Executor& executor);
 StepStatus policy_sample_with_noise(const PolicyModel& model, PolicyData& data,
@@ -92,7 +92,8 @@ class PolicyData {
   const Arena& arena() const { return arena_; }
   // Valid only after a step that returned ok.
   bool has_action() const { return has_action_; }
-  // The global condition: n_obs_steps × encoder.feature_dim() encoder features.
+  // The global condition: n_obs_steps × encoder.feature_dim() encoder features, then the
+  // config's privileged_dim() floats of twin state (PrivilegedState).
   std::span<const float> global_cond() const { return global_cond_; }
   // The sampled chunk in normalised units, (horizon × action_dim) row-major.
   std::span<const float> normalized_chunk() const { return normalized_; }
@@ -105,15 +106,17 @@ class PolicyData {
   std::span<const ArmAction> execute_decoded() const;
 
   // Lower-level entry points (parity checks; each allocation-free, executor as in step).
-  // Encodes n_obs_steps frames into global_cond().
-  void encode(std::span<const float* const> frames, Executor& executor);
+  // Encodes n_obs_steps frames into global_cond() and copies `privileged` (privileged_dim()
+  // floats; the caller checks the count, as policy_step does) after the features.
+  void encode(std::span<const float* const> frames, Executor& executor,
+              std::span<const float> privileged = {});
   // eps (action_dim × horizon, channel-major) for x (same layout) at timestep t.
   void predict_noise(const float* x, float t, const float* global_cond, float* eps,
                      Executor& executor);
 
  private:
   friend StepStatus policy_step(const PolicyModel&, PolicyData&, std::span<const float* const>,
-                                std::uint64_t, Executor&);
+                                std::uint64_t, Executor&, std::span<const float>);
   friend StepStatus sample_impl(const PolicyModel&, PolicyData&, const float*, std::uint64_t,
                                 const float*, Executor&);
   struct Handles {
@@ -136,12 +139,13 @@ class PolicyData {
 };
 
 // One policy step. frames: n_obs_steps pointers, each in_channels × num_points floats
-// (channel-major, oldest frame first). Errors (no action; has_action() false):
-//   kBadInput        wrong frame count or a null frame
-//   kNonFiniteInput  NaN/inf in a frame, or a non-finite sampled action
+// (channel-major, oldest frame first); privileged: the config's privileged_dim() floats
+// (none for a published policy). Errors (no action; has_action() false):
+//   kBadInput        wrong frame count, a null frame, or privileged of the wrong length
+//   kNonFiniteInput  NaN/inf in a frame or in privileged, or a non-finite sampled action
 StepStatus policy_step(const PolicyModel& model, PolicyData& data,
-                       std::span<const float* const> frames, std::uint64_t seed,
-                       Executor& executor);
+                       std::span<const float* const> frames, std::uint64_t seed, Executor& executor,
+                       std::span<const float> privileged);
 
 // The sampling part alone, from a given global condition (global_cond_dim floats).
 StepStatus policy_sample(const PolicyModel& model, PolicyData& data, const float* global_cond,

@@ -57,6 +57,21 @@ const char* sampler_name(SamplerKind kind) {
   return kind == SamplerKind::kDdpm ? "ddpm" : "ddim";
 }
 
+const char* privileged_state_name(PrivilegedState state) {
+  return state == PrivilegedState::kObjectYaw ? "object_yaw" : "none";
+}
+
+bool parse_privileged_state(const std::string& text, PrivilegedState& state) {
+  if (text == "none") {
+    state = PrivilegedState::kNone;
+  } else if (text == "object_yaw") {
+    state = PrivilegedState::kObjectYaw;
+  } else {
+    return false;
+  }
+  return true;
+}
+
 const char* padding_name(kernels::BallQueryPadding padding) {
   return padding == kernels::BallQueryPadding::kRepeatFirst ? "repeat_first" : "minus_one";
 }
@@ -162,6 +177,8 @@ std::map<std::string, std::string> PolicyConfig::architecture_metadata() const {
   m[p + "n_obs_steps"] = std::to_string(n_obs_steps);
   m[p + "horizon"] = std::to_string(horizon);
   m[p + "arms"] = std::to_string(arms);
+  // Only when set, so files written before the option load unchanged.
+  if (privileged != PrivilegedState::kNone) m[p + "privileged"] = privileged_state_name(privileged);
   return m;
 }
 

@@ -62,6 +62,13 @@ struct UnetConfig {
 
 enum class SamplerKind : std::uint8_t { kDdpm, kDdim };
 
+// Twin state appended to the global condition (a deviation from spec §5, for diagnostics in
+// the twin only: a robot does not know it, so deploy refuses such a policy). kObjectYaw: the
+// manipulated object's yaw as reset drew it, (cos, sin), the same for every step of an
+// episode. It asks whether a policy told the mug's yaw turns its wrist right from the first
+// chunk, i.e. whether the field's encoding of the yaw is what is missing.
+enum class PrivilegedState : std::uint8_t { kNone, kObjectYaw };
+
 struct DiffusionConfig {
   int num_train_timesteps = 100;  // squaredcos_cap_v2 betas, epsilon prediction
   bool clip_sample = true;        // to [-1, 1]
@@ -78,9 +85,12 @@ struct PolicyConfig {
   int n_action_steps = 8;  // executed, starting at n_obs_steps - 1 (Diffusion Policy)
   int arms = 1;            // one 10-D block (xyz, rot6d, gripper) per arm
   int threads = 1;         // runtime worker threads (the caller's Executor must match)
+  PrivilegedState privileged = PrivilegedState::kNone;
 
   int action_dim() const { return 10 * arms; }
-  int global_cond_dim() const { return n_obs_steps * encoder.feature_dim(); }
+  int privileged_dim() const { return privileged == PrivilegedState::kObjectYaw ? 2 : 0; }
+  // Encoder features of the n_obs_steps frames (oldest first), then privileged_dim floats.
+  int global_cond_dim() const { return n_obs_steps * encoder.feature_dim() + privileged_dim(); }
   int cond_dim() const { return unet.step_embed_dim + global_cond_dim(); }
   int action_start() const { return n_obs_steps - 1; }
 
@@ -98,5 +108,8 @@ struct PolicyConfig {
 
 const char* sampler_name(SamplerKind kind);
 const char* padding_name(kernels::BallQueryPadding padding);
+// "none" / "object_yaw"; parse_privileged_state returns false for any other text.
+const char* privileged_state_name(PrivilegedState state);
+bool parse_privileged_state(const std::string& text, PrivilegedState& state);
 
 }  // namespace gendp

@@ -32,13 +32,20 @@ PolicyConfig parse_policy_config(const YAML::Node& node, const std::string& sour
   if (!node || !node.IsMap()) throw InitError(source + ": policy: expected a section");
   const YamlSection p(node, source, "policy");
   p.allow_only({"n_obs_steps", "horizon", "n_action_steps", "arms", "threads", "encoder", "unet",
-                "diffusion"});
+                "diffusion", "privileged"});
   PolicyConfig c;
   required(p, "n_obs_steps", c.n_obs_steps);
   required(p, "horizon", c.horizon);
   required(p, "n_action_steps", c.n_action_steps);
   required(p, "arms", c.arms);
   required(p, "threads", c.threads);
+  if (p.has("privileged")) {  // optional, default none (core/policy_config.h)
+    std::string privileged;
+    p.get("privileged", privileged);
+    if (!parse_privileged_state(privileged, c.privileged)) {
+      p.fail("privileged", "expected none or object_yaw, got '" + privileged + "'");
+    }
+  }
 
   const YamlSection e = required_section(p, "encoder");
   e.allow_only({"num_points", "in_channels", "sa1", "sa2", "sa3_mlp", "head_hidden", "out_dim",

@@ -8,6 +8,7 @@
 #include "core/robot_model.h"
 #include "sim_bullet/arm_controller.h"
 #include "sim_bullet/demo_frame_recorder.h"
+#include "sim_bullet/privileged_state.h"
 #include "sim_bullet/task_hang_mug.h"  // to_isometry
 #include "sim_bullet/task_oracle.h"
 
@@ -157,6 +158,8 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
   bool plan_ok = false;
   std::vector<bool> frame_ok(static_cast<std::size_t>(n_obs), false);
   std::vector<const float*> frames(static_cast<std::size_t>(n_obs));
+  // Empty for a published policy; the twin's answer for a privileged one (diagnostics).
+  const std::vector<float> privileged = privileged_state(pc.privileged, task.randomization());
   int stable = 0;
   TaskOracle oracle;
   DemoFrameRecorder demo_frames;
@@ -221,7 +224,7 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
       }
       if (plan_ok) {
         auto t0 = Clock::now();
-        data_->encode(frames, executor_);
+        data_->encode(frames, executor_, privileged);
         ep.times.encoder.push_back(ms_since(t0));
         t0 = Clock::now();
         const StepStatus s = policy_sample(model_, *data_, data_->global_cond().data(),

@@ -70,6 +70,18 @@ TEST(PolicyConfigYaml, ErrorsNameTheFileAndKey) {
   EXPECT_TRUE(has(m, "edited.yaml") && has(m, "encoder.pose_points")) << m;
   m = error_for([](YAML::Node& p) { p["encoder"]["pose_points"] = "few"; });
   EXPECT_TRUE(has(m, "policy.encoder.pose_points")) << m;
+  m = error_for([](YAML::Node& p) { p["privileged"] = "object_pose"; });
+  EXPECT_TRUE(has(m, "policy.privileged") && has(m, "object_pose") && has(m, "object_yaw")) << m;
+}
+
+TEST(PolicyConfigYaml, ReadsThePrivilegedState) {
+  YAML::Node root = YAML::LoadFile((kConfigs / "policy_cpu.yaml").string());
+  EXPECT_EQ(parse_policy_config(root["policy"], "cpu.yaml").privileged, PrivilegedState::kNone);
+  root["policy"]["privileged"] = "object_yaw";
+  EXPECT_EQ(parse_policy_config(root["policy"], "edited.yaml").privileged,
+            PrivilegedState::kObjectYaw);
+  root["policy"].remove("privileged");  // optional: files written before the key still load
+  EXPECT_EQ(parse_policy_config(root["policy"], "old.yaml").privileged, PrivilegedState::kNone);
 }
 
 TEST(PolicyConfigYaml, ReadsThePosePoints) {

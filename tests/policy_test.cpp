@@ -414,6 +414,55 @@ TEST_F(PolicyRuntime, PosePointsAppendTheGripperXyz) {
   std::filesystem::remove(p);
 }
 
+// Privileged twin state (PolicyConfig::privileged, a twin-only diagnostic): its floats follow
+// the encoder features in the global condition, the chunk depends on them, a wrong length is
+// bad input and a NaN non-finite input; the metadata names it, so neither file loads as the
+// other.
+TEST_F(PolicyRuntime, PrivilegedStateFollowsTheFeaturesAndIsChecked) {
+  PolicyConfig c = small_config();
+  EXPECT_EQ(c.privileged_dim(), 0);
+  EXPECT_FALSE(c.architecture_metadata().count("gendp.policy.privileged"));
+  c.privileged = PrivilegedState::kObjectYaw;
+  EXPECT_EQ(c.privileged_dim(), 2);
+  EXPECT_EQ(c.global_cond_dim(), c.n_obs_steps * c.encoder.feature_dim() + 2);
+  EXPECT_EQ(c.architecture_metadata().at("gendp.policy.privileged"), "object_yaw");
+  PrivilegedState parsed = PrivilegedState::kNone;
+  EXPECT_TRUE(parse_privileged_state("object_yaw", parsed));
+  EXPECT_EQ(parsed, PrivilegedState::kObjectYaw);
+  EXPECT_FALSE(parse_privileged_state("object_pose", parsed));
+  load(c);
+  PolicyData data(*model_);
+  const std::vector<float> yaw_a{1.0f, 0.0f}, yaw_b{0.0f, -1.0f};
+  ASSERT_TRUE(policy_step(*model_, data, frames_, 3, serial_, yaw_a).ok());
+  const auto features = static_cast<std::size_t>(c.n_obs_steps * c.encoder.feature_dim());
+  EXPECT_EQ(data.global_cond()[features], 1.0f);
+  EXPECT_EQ(data.global_cond()[features + 1], 0.0f);
+  const std::vector<float> chunk_a(data.chunk().begin(), data.chunk().end());
+  ASSERT_TRUE(policy_step(*model_, data, frames_, 3, serial_, yaw_b).ok());
+  EXPECT_EQ(data.global_cond()[features + 1], -1.0f);
+  EXPECT_FALSE(std::equal(chunk_a.begin(), chunk_a.end(), data.chunk().begin()));
+  ASSERT_TRUE(policy_step(*model_, data, frames_, 3, serial_, yaw_a).ok());
+  EXPECT_TRUE(std::equal(chunk_a.begin(), chunk_a.end(), data.chunk().begin()));
+
+  EXPECT_EQ(policy_step(*model_, data, frames_, 3, serial_).code, StepCode::kBadInput);
+  EXPECT_FALSE(data.has_action());
+  const std::vector<float> three{1.0f, 0.0f, 0.0f};
+  EXPECT_EQ(policy_step(*model_, data, frames_, 3, serial_, three).code, StepCode::kBadInput);
+  const std::vector<float> nan{std::numeric_limits<float>::quiet_NaN(), 0.0f};
+  EXPECT_EQ(policy_step(*model_, data, frames_, 3, serial_, nan).code, StepCode::kNonFiniteInput);
+  EXPECT_FALSE(data.has_action());
+
+  const std::string p =
+      test::write_random_policy(small_config(), temp_path("plain.safetensors"), 4);
+  std::string msg = init_error_of([&] { PolicyWeights::load(p, c); });
+  EXPECT_NE(msg.find("gendp.policy.privileged"), std::string::npos) << msg;
+  std::filesystem::remove(p);
+  const std::string q = test::write_random_policy(c, temp_path("privileged.safetensors"), 4);
+  msg = init_error_of([&] { PolicyWeights::load(q, small_config()); });
+  EXPECT_NE(msg.find("gendp.policy.privileged"), std::string::npos) << msg;
+  std::filesystem::remove(q);
+}
+
 TEST_F(PolicyRuntime, NonFiniteObservationGivesAnErrorAndNoAction) {
   load(small_config());
   PolicyData data(*model_);

@@ -52,7 +52,14 @@ struct Runtime {
       : config(load_policy_config(a.config)),
         model(PolicyModel::load(a.weights, config)),
         data(std::make_unique<PolicyData>(*model)),
-        pool(std::make_unique<ThreadPool>(config.threads)) {}
+        pool(std::make_unique<ThreadPool>(config.threads)) {
+    // The parity files are the published model's; twin state has no place in them.
+    if (config.privileged != PrivilegedState::kNone) {
+      throw InitError(a.config +
+                      ": policy.privileged = " + privileged_state_name(config.privileged) +
+                      ": parity compares published policies only");
+    }
+  }
 };
 
 std::vector<const float*> read_frames(const Runtime& r, const ParityArgs& a, NpyArray& fields) {

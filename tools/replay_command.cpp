@@ -19,6 +19,7 @@
 #include "platform/episode_file.h"
 #include "platform/episode_observation.h"
 #include "platform/thread_pool.h"
+#include "support/demo_privileged_state.h"
 #include "support/policy_bundle.h"
 
 namespace gendp::tools {
@@ -78,6 +79,8 @@ void run_replay(const ReplayArgs& a) {
       std::copy(pipe.output().begin(), pipe.output().end(),
                 fields.begin() + static_cast<std::ptrdiff_t>(t * field_size));
     }
+    const std::vector<float> privileged =
+        demo_privileged_state(pc.privileged, files[static_cast<std::size_t>(e)]);
     RowError ep_err;
     for (std::int64_t t = 0; t < ep.frames; t += a.stride) {
       std::vector<const float*> frames(static_cast<std::size_t>(n_obs));
@@ -85,7 +88,7 @@ void run_replay(const ReplayArgs& a) {
         const std::int64_t f = std::max<std::int64_t>(t - (n_obs - 1 - j), 0);
         frames[static_cast<std::size_t>(j)] = fields.data() + f * field_size;
       }
-      data.encode(frames, pool);
+      data.encode(frames, pool, privileged);
       const auto g = data.global_cond();
       conds.insert(conds.end(), g.begin(), g.end());
       const StepStatus s = policy_sample(*bundle.model, data, data.global_cond().data(),

@@ -13,10 +13,18 @@ PolicyNetImpl::PolicyNetImpl(const PolicyConfig& config) : config_(config) {
   model = register_module("model", ConditionalUnet1D(config_));
 }
 
-torch::Tensor PolicyNetImpl::encode(const torch::Tensor& fields) {
+torch::Tensor PolicyNetImpl::encode(const torch::Tensor& fields, const torch::Tensor& privileged) {
   const auto B = fields.size(0), T = fields.size(1);
   auto flat = fields.reshape({B * T, fields.size(2), fields.size(3)});
-  return obs_encoder->forward(flat).reshape({B, -1});
+  auto features = obs_encoder->forward(flat).reshape({B, -1});
+  const int p = config_.privileged_dim();
+  if (p == 0) return features;
+  if (!privileged.defined() || privileged.dim() != 2 || privileged.size(0) != B ||
+      privileged.size(1) != p) {
+    throw std::invalid_argument("PolicyNet::encode: privileged must be (B, " + std::to_string(p) +
+                                ")");
+  }
+  return torch::cat({features, privileged.to(torch::kFloat)}, 1);
 }
 
 torch::Tensor PolicyNetImpl::predict_noise(const torch::Tensor& sample, const torch::Tensor& t,
@@ -42,9 +50,9 @@ torch::Tensor add_noise(const torch::Tensor& ac, const torch::Tensor& x0,
 
 torch::Tensor noise_prediction_loss(PolicyNet& net, const torch::Tensor& fields,
                                     const torch::Tensor& actions, const torch::Tensor& noise,
-                                    const torch::Tensor& t) {
+                                    const torch::Tensor& t, const torch::Tensor& privileged) {
   const auto ac = alphas_cumprod_tensor(net->config().diffusion.num_train_timesteps);
-  auto cond = net->encode(fields);
+  auto cond = net->encode(fields, privileged);
   auto noisy = add_noise(ac, actions, noise, t);
   auto pred = net->predict_noise(noisy, t, cond);
   return torch::mse_loss(pred, noise);

@@ -19,8 +19,10 @@ class PolicyNetImpl : public torch::nn::Module {
   const PolicyConfig& config() const { return config_; }
 
   // fields (B, n_obs_steps, in_channels, num_points) -> global condition
-  // (B, n_obs_steps · out_dim), frame-major as Diffusion Policy's reshape(B, -1).
-  torch::Tensor encode(const torch::Tensor& fields);
+  // (B, n_obs_steps · feature_dim), frame-major as Diffusion Policy's reshape(B, -1), then
+  // privileged (B, privileged_dim) when the config has privileged twin state (undefined
+  // otherwise), as core/policy.h lays it out.
+  torch::Tensor encode(const torch::Tensor& fields, const torch::Tensor& privileged = {});
   // sample (B, horizon, action_dim), t (B) -> predicted noise (B, horizon, action_dim).
   torch::Tensor predict_noise(const torch::Tensor& sample, const torch::Tensor& t,
                               const torch::Tensor& global_cond);
@@ -42,10 +44,11 @@ torch::Tensor add_noise(const torch::Tensor& alphas_cumprod, const torch::Tensor
                         const torch::Tensor& noise, const torch::Tensor& t);
 
 // Diffusion Policy's training loss: MSE between `noise` and the prediction for the noised
-// normalised actions at timesteps t. fields (B, n_obs, C, N), actions (B, H, D).
+// normalised actions at timesteps t. fields (B, n_obs, C, N), actions (B, H, D), privileged
+// as encode().
 torch::Tensor noise_prediction_loss(PolicyNet& net, const torch::Tensor& fields,
                                     const torch::Tensor& actions, const torch::Tensor& noise,
-                                    const torch::Tensor& t);
+                                    const torch::Tensor& t, const torch::Tensor& privileged = {});
 
 // The sampling loop of the runtime, in libtorch with the scheduler arithmetic in float64
 // (an independent double-precision evaluation of diffusers' DDPM / DDIM eta = 0 formulas):

@@ -83,6 +83,16 @@ void check_episode(const EpisodeTensors& e, const PolicyConfig& p) {
       !torch::isfinite(e.actions).all().item<bool>()) {
     throw InitError(who + "contains NaN or inf");
   }
+  const int pd = p.privileged_dim();
+  if (pd == 0 && e.privileged.defined() && e.privileged.numel() > 0) {
+    throw InitError(who + "has privileged state, but the policy config has privileged: none");
+  }
+  if (pd > 0 && (!e.privileged.defined() || e.privileged.dim() != 1 ||
+                 e.privileged.scalar_type() != torch::kFloat || e.privileged.size(0) != pd ||
+                 !torch::isfinite(e.privileged).all().item<bool>())) {
+    throw InitError(who + "privileged state (" + privileged_state_name(p.privileged) +
+                    ") must be " + std::to_string(pd) + " finite float32 values");
+  }
 }
 
 std::vector<SampleWindow> windows_of(const std::vector<EpisodeTensors>& eps,
@@ -107,6 +117,11 @@ PolicyTrainer::PolicyTrainer(const PolicyConfig& policy, const TrainConfig& trai
   if (train_.empty()) throw InitError("training: no training episodes");
   for (const auto& e : train_) check_episode(e, policy_);
   for (const auto& e : val_) check_episode(e, policy_);
+  if (policy_.privileged != PrivilegedState::kNone && cfg_.augment_yaw_deg > 0) {
+    // The motion would turn the scene but not the yaw the policy is told.
+    throw InitError("training: augment_yaw_deg with privileged state " +
+                    std::string(privileged_state_name(policy_.privileged)) + " is not supported");
+  }
   if (cfg_.symmetric_gripper) {
     const Eigen::Vector3d u = half_turn_reference_axis(train_, policy_.arms);
     for (auto* eps : {&train_, &val_})
@@ -166,7 +181,7 @@ PolicyTrainer::Batch PolicyTrainer::make_batch(const std::vector<EpisodeTensors>
                                                const std::vector<SampleWindow>& w,
                                                const std::vector<std::int64_t>& pick,
                                                std::int64_t augment_step) const {
-  std::vector<torch::Tensor> fields, actions;
+  std::vector<torch::Tensor> fields, actions, privileged;
   fields.reserve(pick.size());
   actions.reserve(pick.size());
   for (std::int64_t i : pick) {
@@ -177,6 +192,7 @@ PolicyTrainer::Batch PolicyTrainer::make_batch(const std::vector<EpisodeTensors>
     for (int s = 0; s < policy_.horizon; ++s) act_frames.push_back(win.frame_of_slot(s));
     fields.push_back(e.fields.index_select(0, torch::tensor(obs_frames, torch::kLong)));
     actions.push_back(e.actions.index_select(0, torch::tensor(act_frames, torch::kLong)));
+    if (policy_.privileged_dim() > 0) privileged.push_back(e.privileged);
   }
   if (augment_step >= 0 && cfg_.augments()) {
     // Three words per sample, one stream per step: a resumed run draws the same motions.
@@ -191,6 +207,7 @@ PolicyTrainer::Batch PolicyTrainer::make_batch(const std::vector<EpisodeTensors>
   }
   Batch b;
   b.fields = torch::stack(fields);
+  if (!privileged.empty()) b.privileged = torch::stack(privileged);
   // Same float arithmetic as core/normalizer.h: x * scale + offset.
   b.actions = torch::stack(actions) * act_scale_ + act_offset_;
   return b;
@@ -203,7 +220,7 @@ torch::Tensor PolicyTrainer::loss_at(std::int64_t k, PolicyNet& net, const Batch
   const auto B = b.actions.size(0);
   auto noise = torch::randn(b.actions.sizes());
   auto t = torch::randint(0, policy_.diffusion.num_train_timesteps, {B}, torch::kLong);
-  return noise_prediction_loss(net, b.fields, b.actions, noise, t);
+  return noise_prediction_loss(net, b.fields, b.actions, noise, t, b.privileged);
 }
 
 double PolicyTrainer::batch_loss(std::int64_t k) {
@@ -276,7 +293,7 @@ std::optional<double> PolicyTrainer::validation_action_error_mm() {
                         : policy_.diffusion.num_train_timesteps;
   std::vector<torch::Tensor> noise;
   for (int k = 0; k < steps; ++k) noise.push_back(torch::randn(shape));
-  const auto x0 = sample_actions(ema_net, ema_net->encode(b.fields), x_t, noise);
+  const auto x0 = sample_actions(ema_net, ema_net->encode(b.fields, b.privileged), x_t, noise);
   // World units: the inverse of x * scale + offset.
   const auto pred = (x0 - act_offset_) / act_scale_, truth = (b.actions - act_offset_) / act_scale_;
   const auto rows = pred.narrow(1, policy_.action_start(), policy_.n_action_steps);

@@ -69,11 +69,13 @@ struct TrainConfig {
 };
 
 // One episode, already turned into what the policy sees: fields (T, 3 + S, N) float32 and
-// the 10-D-per-arm actions (T, action_dim) float32, unnormalised.
+// the 10-D-per-arm actions (T, action_dim) float32, unnormalised; for a policy with privileged
+// twin state (PolicyConfig::privileged) its privileged_dim() floats, the same for every frame.
 struct EpisodeTensors {
   std::string name;
   torch::Tensor fields;
   torch::Tensor actions;
+  torch::Tensor privileged;  // (privileged_dim) float32; undefined without privileged state
 };
 
 struct TrainProgress {
@@ -127,6 +129,7 @@ class PolicyTrainer {
  private:
   struct Batch {
     torch::Tensor fields, actions;  // (B, n_obs, C, N), (B, H, A) normalised
+    torch::Tensor privileged;       // (B, privileged_dim); undefined without privileged state
   };
   Batch make_batch(const std::vector<EpisodeTensors>& eps, const std::vector<SampleWindow>& w,
                    const std::vector<std::int64_t>& pick,

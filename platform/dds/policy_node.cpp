@@ -33,6 +33,11 @@ PolicyNode::PolicyNode(const DdsParticipant& participant, const PolicyNodeConfig
                        Executor& executor)
     : config_(config), pipeline_(pipeline), model_(model), data_(data), executor_(executor) {
   if (config_.views.empty()) throw InitError("deploy: no camera views configured");
+  if (model.config().privileged != PrivilegedState::kNone) {
+    throw InitError(std::string("deploy: the policy is conditioned on privileged twin state (") +
+                    privileged_state_name(model.config().privileged) +
+                    "), which a robot does not observe; it runs only in the twin (gendp eval)");
+  }
   if (config_.height <= 0 || config_.width <= 0) throw InitError("deploy: image size must be > 0");
   if (config_.replan_every <= 0) config_.replan_every = model.config().n_action_steps;
   if (config_.model_positions <= 0) config_.model_positions = config_.joint_dof;

@@ -46,8 +46,10 @@ struct PolicySide {
   std::unique_ptr<PolicyData> data;
   SerialExecutor exec;
   PolicyNodeConfig nc;
-  explicit PolicySide(const std::string& name) {
-    const PolicyConfig cfg = tiny_policy();
+  explicit PolicySide(const std::string& name,
+                      PrivilegedState privileged = PrivilegedState::kNone) {
+    PolicyConfig cfg = tiny_policy();
+    cfg.privileged = privileged;
     const std::string weights = (std::filesystem::temp_directory_path() / name).string();
     ::gendp::test::write_random_policy(cfg, weights, 11);
     model = PolicyModel::load(weights, cfg);
@@ -60,6 +62,23 @@ struct PolicySide {
   }
   PolicyNode node(const DdsParticipant& p) { return {p, nc, pipeline, *model, *data, exec}; }
 };
+
+// A policy told the twin's state (PolicyConfig::privileged) cannot run on a robot, which does
+// not observe it: deploy refuses it at init, naming the state.
+TEST(DdsPolicyNode, APrivilegedPolicyIsRefusedAtInit) {
+  constexpr std::uint32_t kDomain = 141;
+  DdsDomain domain(kDomain, loopback_config_xml());
+  DdsParticipant policy_side(kDomain);
+  PolicySide side("gendp_dds_policy_node_privileged.safetensors", PrivilegedState::kObjectYaw);
+  std::string msg;
+  try {
+    PolicyNode node = side.node(policy_side);
+  } catch (const InitError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("object_yaw"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("deploy"), std::string::npos) << msg;
+}
 
 TEST(DdsPolicyNode, TwentyPercentDroppedImagesAreSkippedStepsAndThePolicyKeepsRunning) {
   constexpr std::uint32_t kDomain = 114;

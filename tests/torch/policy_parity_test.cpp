@@ -45,6 +45,9 @@ struct ParityRig {
   std::unique_ptr<const PolicyModel> model;
   std::vector<std::vector<float>> frames;
   torch::Tensor fields;  // (1, n_obs, C, N)
+  // Privileged twin state (config.privileged_dim() floats; none for a published policy).
+  std::vector<float> privileged;
+  torch::Tensor privileged_tensor;  // (1, privileged_dim); undefined without
 };
 
 // A PolicyNet with random weights (GroupNorm gains and all biases randomised too), exported
@@ -76,6 +79,10 @@ ParityRig make_setup(const PolicyConfig& config, const std::string& tag) {
     s.frames.push_back(test::random_field(config, 100 + f));
     s.fields[0][f].copy_(tensor_view(s.frames.back().data(), {C, N}));
   }
+  if (config.privileged_dim() == 2) {
+    s.privileged = {0.6f, -0.8f};  // cos, sin of a yaw
+    s.privileged_tensor = tensor_view(s.privileged.data(), {1, 2}).clone();
+  }
   return s;
 }
 
@@ -96,8 +103,8 @@ void check_encoder_and_unet(ParityRig& s, const char* name) {
   torch::NoGradGuard g;
   SerialExecutor ex;
   PolicyData data(*s.model);
-  data.encode(frame_ptrs(s), ex);
-  const auto cond = s.net->encode(s.fields);
+  data.encode(frame_ptrs(s), ex, s.privileged);
+  const auto cond = s.net->encode(s.fields, s.privileged_tensor);
   const double enc_err = max_abs_diff(data.global_cond(), cond);
   std::printf("[%s] encoder: max |ours - torch| = %.3g (max |y| %.3g)\n", name, enc_err,
               cond.abs().max().item<double>());
@@ -135,7 +142,7 @@ void check_sample(ParityRig& s, SamplerKind kind, int steps, const char* name) {
   SerialExecutor ex;
   const std::uint64_t seed = 2024;
   const auto frames = frame_ptrs(s);
-  ASSERT_TRUE(policy_step(*model, data, frames, seed, ex).ok());
+  ASSERT_TRUE(policy_step(*model, data, frames, seed, ex, s.privileged).ok());
 
   train::PolicyNet net = s.net;
   // The torch sampler reads sampler and steps from the net's config: a net over the same
@@ -148,7 +155,7 @@ void check_sample(ParityRig& s, SamplerKind kind, int steps, const char* name) {
   }
   std::vector<torch::Tensor> noise;
   for (int k = 0; k < steps; ++k) noise.push_back(philox_tensor(c, seed, 1 + k));
-  const auto cond = sampler->encode(s.fields);
+  const auto cond = sampler->encode(s.fields, s.privileged_tensor);
   const auto x0 = train::sample_actions(sampler, cond, philox_tensor(c, seed, 0), noise);
   const double err = max_abs_diff(data.normalized_chunk(), x0);
   std::printf("[%s] %s-%d sample: max |ours - torch| = %.3g (normalised units)\n", name,
@@ -188,6 +195,17 @@ TEST(PolicyParity, CpuPresetWithPosePoints) {
   ParityRig s = make_setup(c, "cpu_pose");
   check_encoder_and_unet(s, "cpu/pose points");
   check_sample(s, SamplerKind::kDdim, 16, "cpu/pose points");
+}
+
+// A policy given the object's yaw (PolicyConfig::privileged, a twin-only diagnostic): the two
+// floats follow the features in both, so the condition, the noise and the sample agree.
+TEST(PolicyParity, CpuPresetWithPrivilegedYaw) {
+  torch::set_num_threads(1);
+  PolicyConfig c = PolicyConfig::cpu();
+  c.privileged = PrivilegedState::kObjectYaw;
+  ParityRig s = make_setup(c, "cpu_yaw");
+  check_encoder_and_unet(s, "cpu/privileged yaw");
+  check_sample(s, SamplerKind::kDdim, 16, "cpu/privileged yaw");
 }
 
 // Why the cpu preset scales xyz: at initialisation, an encoder reading metres barely tells a

@@ -276,6 +276,100 @@ TEST(PolicyTrainer, ExportedEmaDrivesTheRuntimeToTheSameActions) {
   EXPECT_LE(err, 1e-4);
 }
 
+// Episodes whose fields are all the same and whose actions go to a place set by a yaw the
+// fields do not show: only a policy told the yaw (PolicyConfig::privileged) can fit them.
+std::vector<EpisodeTensors> yaw_episodes(int count) {
+  std::vector<EpisodeTensors> v;
+  const EpisodeTensors base = synthetic_episode(0, 24);
+  for (int i = 0; i < count; ++i) {
+    const double yaw = 2 * M_PI * i / count;
+    EpisodeTensors e;
+    e.name = "yaw_" + std::to_string(i);
+    e.fields = base.fields.clone();
+    e.actions = base.actions.clone();
+    e.actions.select(1, 0).fill_(0.15 * std::cos(yaw));
+    e.actions.select(1, 1).fill_(0.15 * std::sin(yaw));
+    e.privileged =
+        torch::tensor({static_cast<float>(std::cos(yaw)), static_cast<float>(std::sin(yaw))});
+    v.push_back(e);
+  }
+  return v;
+}
+
+// Sampled with fixed noise from each episode's first two frames and its privileged state: the
+// direction of the mean executed xy from the origin, per episode.
+std::vector<double> sampled_directions(PolicyTrainer& t, const std::vector<EpisodeTensors>& eps) {
+  torch::NoGradGuard g;
+  PolicyNet ema = t.ema_network();
+  const PolicyConfig& pc = ema->config();
+  torch::manual_seed(17);
+  const auto x_t = torch::randn({1, pc.horizon, pc.action_dim()});
+  std::vector<torch::Tensor> noise;
+  for (int k = 0; k < pc.diffusion.num_train_timesteps; ++k) {
+    noise.push_back(torch::randn({1, pc.horizon, pc.action_dim()}));
+  }
+  const auto& norm = t.action_normalizer();
+  std::vector<double> out;
+  for (const auto& e : eps) {
+    const auto fields = e.fields.slice(0, 0, pc.n_obs_steps).unsqueeze(0);
+    const auto cond = ema->encode(fields, e.privileged.unsqueeze(0));
+    const auto x0 = sample_actions(ema, cond, x_t, noise)[0];
+    const auto rows = x0.narrow(0, pc.action_start(), pc.n_action_steps);
+    const double nx = rows.select(1, 0).mean().item<double>();
+    const double ny = rows.select(1, 1).mean().item<double>();
+    const double x = (nx - norm.offset()[0]) / norm.scale()[0];
+    const double y = (ny - norm.offset()[1]) / norm.scale()[1];
+    out.push_back(std::atan2(y, x));
+  }
+  return out;
+}
+
+// The denoiser reads the privileged floats: where the fields are the same for every episode
+// and only the (privileged) yaw says where to go, the policy told the yaw sends each episode
+// its own way. (Not told, it could not tell the episodes apart: same fields, same noise, so
+// the same chunk for all.) ~1500 steps are needed; 600 leave the directions 30-60 deg apart.
+TEST(PolicyTrainer, PrivilegedYawIsWhatTheDenoiserReads) {
+  PolicyConfig told = tiny_policy();
+  told.privileged = PrivilegedState::kObjectYaw;
+  const int n = 6;
+  const auto eps = yaw_episodes(n);
+  PolicyTrainer with(told, tiny_train(1500), eps, {});
+  const ScratchDir dir("gendp_train_yaw");
+  with.run(dir.string(), nullptr, nullptr);
+  const auto dirs = sampled_directions(with, eps);
+  double mean_cos = 0;
+  for (int i = 0; i < n; ++i) {
+    const double yaw = 2 * M_PI * i / n;
+    mean_cos += std::cos(dirs[i] - yaw) / n;
+    std::printf("yaw %5.1f deg: sampled chunk towards %6.1f deg\n", yaw * 180 / M_PI,
+                dirs[i] * 180 / M_PI);
+  }
+  std::printf("mean cos(sampled direction - yaw) = %.3f\n", mean_cos);
+  EXPECT_GT(mean_cos, 0.9);
+}
+
+TEST(PolicyTrainer, PrivilegedStateIsCheckedPerEpisode) {
+  PolicyConfig told = tiny_policy();
+  told.privileged = PrivilegedState::kObjectYaw;
+  auto missing = yaw_episodes(2);
+  missing[1].privileged = torch::Tensor();
+  std::string msg;
+  try {
+    PolicyTrainer t(told, tiny_train(10), missing, {});
+  } catch (const InitError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("yaw_1"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("object_yaw"), std::string::npos) << msg;
+  auto nan = yaw_episodes(1);
+  nan[0].privileged[0] = NAN;
+  EXPECT_THROW(PolicyTrainer(told, tiny_train(10), nan, {}), InitError);
+  EXPECT_THROW(PolicyTrainer(tiny_policy(), tiny_train(10), yaw_episodes(1), {}), InitError);
+  TrainConfig turned = tiny_train(10);
+  turned.augment_yaw_deg = 10;  // would turn the scene but not the yaw it is told
+  EXPECT_THROW(PolicyTrainer(told, turned, yaw_episodes(1), {}), InitError);
+}
+
 TEST(PolicyTrainer, BadEpisodesNameTheEpisode) {
   auto eps = episodes(0, 2);
   eps[1].actions = eps[1].actions.slice(0, 0, 10);

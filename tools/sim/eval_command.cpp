@@ -107,6 +107,12 @@ void run_eval(const EvalArgs& a) {
   sim::PolicyRollout rollout(task, twin, *bundle.model, tc.field.pipeline, backbone.backbone.get(),
                              tc.refs, pool, opt);
   const std::string label = tc.backbone_label();
+  // A policy told the twin's state (a diagnostic, core/policy_config.h) says so everywhere.
+  const std::string privileged = privileged_state_name(tc.policy.privileged);
+  if (tc.policy.privileged != PrivilegedState::kNone) {
+    std::printf("the policy is given privileged twin state: %s (a diagnostic, not deployable)\n",
+                privileged.c_str());
+  }
   std::printf(
       "eval %s (%s split, %s fixture, camera rig %s) with %s: backbone %s, %s, %d thread(s)\n",
       task.c_str(), a.split.c_str(), a.fixture.c_str(), camera_rig.c_str(), a.policy.c_str(),
@@ -221,6 +227,7 @@ void run_eval(const EvalArgs& a) {
                                  {"twin_revision", sim::kTwinRevision},
                                  {"grasp_assist_aligns", twin.grasp_assist_aligns},
                                  {"camera_rig", camera_rig},
+                                 {"privileged", privileged},
                                  {"seed_start", a.seed_start},
                                  {"episodes_requested", a.episodes},
                                  {"shard", a.shard},
@@ -259,6 +266,10 @@ void run_eval(const EvalArgs& a) {
   md << "# Evaluation: " << task << ", " << a.split << " instances, " << a.fixture
      << " fixture (twin revision " << sim::kTwinRevision << ", camera rig " << camera_rig
      << ")\n\n";
+  if (tc.policy.privileged != PrivilegedState::kNone) {
+    md << "**Privileged twin state in the policy's condition: " << privileged
+       << "** (a diagnostic; a robot does not observe it).\n\n";
+  }
   md << "Policy `" << a.policy << "`, backbone **" << label << "**, seeds " << a.seed_start << " - "
      << (a.seed_start + a.episodes - 1) << " (shard " << a.shard << "); " << sampler << ", "
      << tc.policy.n_action_steps << " of each chunk's " << tc.policy.horizon << " actions executed"

@@ -6,12 +6,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "core/init_error.h"
 #include "core/reference_descriptors.h"
 #include "platform/heap_reuse.h"
 #include "platform/training_curves.h"
 #include "support/demo_camera_rig.h"
+#include "support/demo_privileged_state.h"
 #include "support/progress_bar.h"
 #include "support/task_config.h"
 #include "train/episode_dataset.h"
@@ -102,6 +104,22 @@ void run_train(const TrainOptions& o) {
                task.backbone_label().c_str());
   for (const auto& m : report.skipped_messages) std::fprintf(stderr, "  skipped: %s\n", m.c_str());
   if (train_eps.empty()) throw InitError("train: no usable training episodes in '" + o.data + "'");
+
+  if (task.policy.privileged != PrivilegedState::kNone) {
+    // A twin-only diagnostic: each episode's state from its provenance (demo_privileged_state.h).
+    std::map<std::string, std::string> path_of;
+    for (const auto& f : files) path_of[fs::path(f).filename().string()] = f;
+    for (auto* eps : {&train_eps, &val_eps}) {
+      for (auto& e : *eps) {
+        const auto v = demo_privileged_state(task.policy.privileged, path_of.at(e.name));
+        e.privileged = torch::tensor(std::vector<float>(v.begin(), v.end()), torch::kFloat);
+      }
+    }
+    std::fprintf(stderr,
+                 "privileged twin state %s in the global condition (a diagnostic; deploy refuses "
+                 "this policy)\n",
+                 privileged_state_name(task.policy.privileged));
+  }
 
   train::PolicyTrainer trainer(task.policy, tc, std::move(train_eps), std::move(val_eps));
   if (tc.symmetric_gripper) {
