@@ -15,7 +15,8 @@ how the mug was turned: the angle between the handle axis (mug y, MugKeyFrames::
 the direction a branch passes through the handle) and the branch, both projected on the table
 and taken as lines (0-90 degrees; the oracle hangs the mug at ~0), at the release and at the
 lift, and the grip at the lift (the TCP's x against the mug's x, 0-90 degrees: the oracle's
-grasp modes give 90 and 55). --episodes adds one line per traced episode. --oracle ORACLE_OUT (gendp collect --traces on
+grasp modes give 90 and 55; also against the mug's x before the grasp, the aim: a wrist blind
+to the mug's yaw lands a median 15 degrees from the nearest of them, half within 15). --episodes adds one line per traced episode. --oracle ORACLE_OUT (gendp collect --traces on
 the same seeds) compares the wrist: the TCP's yaw at the lift against the oracle's on the same
 seed, as lines (-90-90 degrees), summarised as the mean of cos(2 x difference) (1: the same
 yaw on every seed; ~0: unrelated) and how many are within 20 degrees (unrelated: ~22 %). The orientation columns
@@ -123,7 +124,9 @@ def main(out, per_episode):
             continue
         lifted += 1
         if turned:
-            grips.append((grip_angle(rows[lift]), rows[-1]["success"] > 0))
+            x = (1.0, 0.0, 0.0)
+            aim = line_angle(axis_yaw(rows[lift], "tcp", x), axis_yaw(rows[0], "object", x))
+            grips.append((grip_angle(rows[lift]), rows[-1]["success"] > 0, aim))
         closed = min(r["gripper_width"] for r in rows[lift:lift + 5])
         rel = next((i for i in range(lift, len(rows))
                     if rows[i]["gripper_width"] > closed + 0.005), None)
@@ -164,6 +167,16 @@ def main(out, per_episode):
             sel = [g for g in grips if test(g[0])]
             print(f"  grips at the lift {label}: {len(sel)}, {sum(1 for g in sel if g[1])} of "
                   f"them ended hanging")
+        # How near the oracle's grips, against grips that ignore the mug's yaw (uniform over
+        # 0-90 degrees: median 15 deg, a third within 10, half within 15).
+        # The aim: the same angle against the mug's x where it stood before the grasp (the
+        # squeeze can turn the mug in the fingers, so the grip above is what holds it, the aim
+        # what the wrist went for).
+        for label, k in (("grips at the lift", 0), ("aim at the lift (against the mug at the start)", 2)):
+            near = sorted(min(abs(g[k] - 55), abs(g[k] - 90)) for g in grips)
+            print(f"  {label}, distance to the nearest oracle grip: median "
+                  f"{statistics.median(near):.1f} deg, {sum(1 for d in near if d <= 15)} of "
+                  f"{len(near)} within 15 deg (blind to the yaw: median 15, half within 15)")
     if len(in_box) >= 2:
         for k, axis in enumerate("xyz"):
             lo, hi = quartiles([b[k] for b in in_box])
