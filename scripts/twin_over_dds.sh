@@ -21,12 +21,15 @@ out=results/dds
 work=$(mktemp -d)
 trap 'kill "$deploy_pid" 2>/dev/null || true; rm -rf "$work"' EXIT
 mkdir -p "$out"
-# The task is the one the policy was trained for (the task config in its metadata).
-task=$(python3 -c '
+# The task and the twin camera rig are the ones the policy was trained with (its metadata:
+# the task config, and gendp.camera_rig when the demonstrations' rig was recorded).
+read -r task rig < <(python3 -c '
 import json, struct, sys
 f = open(sys.argv[1], "rb"); n = struct.unpack("<Q", f.read(8))[0]
-cfg = json.loads(f.read(n))["__metadata__"]["gendp.task_config"]
-print(next(l.split(":", 1)[1].strip() for l in cfg.splitlines() if l.startswith("task:")))
+meta = json.loads(f.read(n))["__metadata__"]
+cfg = meta["gendp.task_config"]
+task = next(l.split(":", 1)[1].strip() for l in cfg.splitlines() if l.startswith("task:"))
+print(task, meta.get("gendp.camera_rig", "front"))
 ' "$POLICY")
 
 t0=$SECONDS
@@ -34,7 +37,7 @@ t0=$SECONDS
   --seconds 3600 > "$work/deploy.log" 2>&1 &
 deploy_pid=$!
 "$GENDP" twin-node --task "$task" --split "$SPLIT" --seed "$SEED" --episodes "$EPISODES" \
-  --domain "$DOMAIN" --loopback | tee "$work/twin.log"
+  --camera-rig "$rig" --domain "$DOMAIN" --loopback | tee "$work/twin.log"
 kill -INT "$deploy_pid"
 wait "$deploy_pid" || true
 dds_s=$((SECONDS - t0))

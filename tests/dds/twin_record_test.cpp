@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <thread>
@@ -13,6 +14,7 @@
 #include "core/rotation_repr.h"
 #include "platform/dds/episode_recorder.h"
 #include "platform/dds/twin/twin_node.h"
+#include "sim_bullet/camera_rig.h"
 #include "support/task_config.h"
 #include "tests/dds/dds_test_support.h"
 #include "tests/support/robot_test_assets.h"
@@ -77,6 +79,15 @@ TEST(DdsRecord, ATwinEpisodeOverLoopbackIsRecordedIntoAFileTheTrainingLoaderRead
   tc.max_steps = kSteps;
   tc.first_chunk_timeout_s = 5.0;
   tc.hold_timeout_s = 2.0;  // the scripted policy is fast; no holds from a loaded machine
+  // Not the default rig: the poses the twin publishes are the rig's (twin-node --camera-rig).
+  tc.camera_rig = "sideways";
+  try {
+    TwinNode bad(twin_side, tc);
+    ADD_FAILURE() << "an unknown camera rig was accepted";
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("sideways"), std::string::npos) << e.what();
+  }
+  tc.camera_rig = "around";
   TwinNode twin(twin_side, tc);
   std::atomic<bool> stop{false};
   std::thread policy([&] { scripted_policy(policy_side, stop); });
@@ -120,6 +131,22 @@ TEST(DdsRecord, ATwinEpisodeOverLoopbackIsRecordedIntoAFileTheTrainingLoaderRead
   EXPECT_EQ(back.full_joint_pos_dim, 9);
   EXPECT_EQ(back.joint_pos_dim, 8);
   EXPECT_FALSE(back.views.front().part_labels.empty());
+  const auto rig = sim::make_camera_rig(sim::camera_rig_preset("around"));
+  const auto front = sim::make_camera_rig(sim::camera_rig_preset("front"));
+  int moved = 0;
+  for (const EpisodeView& v : back.views) {
+    const auto it =
+        std::find_if(rig.begin(), rig.end(), [&](const auto& c) { return c.name == v.name; });
+    ASSERT_NE(it, rig.end()) << v.name;
+    const auto want = it->extrinsic_matrix();
+    for (int k = 0; k < 16; ++k)
+      EXPECT_NEAR(v.extrinsic[static_cast<std::size_t>(k)], want[k], 1e-6) << v.name;
+    const auto f =
+        std::find_if(front.begin(), front.end(), [&](const auto& c) { return c.name == v.name; });
+    moved += std::abs(f->extrinsic_matrix()[3] - want[3]) > 1e-3 ||
+             std::abs(f->extrinsic_matrix()[7] - want[7]) > 1e-3;
+  }
+  EXPECT_EQ(moved, 2);  // the top pair
   // cartesian_action is what was commanded: step 0 of each instant's chunk, 1 cm below the
   // TCP it was computed from (ee_pos of the same frame), gripper 3 cm.
   for (std::int64_t t = 0; t < back.frames; ++t) {

@@ -119,6 +119,12 @@ void run_deploy(const DeployArgs& a) {
   std::printf("deploy: %s (%s, backbone %s) on DDS domain %u, %zu views; waiting for cameras\n",
               a.policy.c_str(), task.task.c_str(), task.backbone_label().c_str(), a.domain,
               nc.views.size());
+  if (!bundle.camera_rig.empty()) {
+    // A twin stand-in must render the cameras the policy learned from (gendp twin-node
+    // --camera-rig); a real robot's are whatever its calibration messages say.
+    std::printf("deploy: the policy's demonstrations were rendered by the twin's %s camera rig\n",
+                bundle.camera_rig.c_str());
+  }
   std::fflush(stdout);
   auto previous = std::signal(SIGINT, on_deploy_sigint);
   const double t0 = now_s();

@@ -1,5 +1,5 @@
 // gendp twin-node --task hang_mug --seed S [--episodes N] [--split test] [--domain D]
-//                 [--loopback] [--hold-ms 200] [--max-steps N] [--no-labels]
+//                 [--loopback] [--hold-ms 200] [--max-steps N] [--no-labels] [--camera-rig R]
 // The Bullet twin as the robot over Cyclone DDS (platform/dds/twin/twin_node.h): per 10 Hz
 // step it publishes the 4 camera streams, joint states and TCP pose, waits (lock step, within
 // the arm's watchdog) for a chunk from `gendp deploy`, and executes the due step through the
@@ -32,8 +32,9 @@ void run_twin_node(TwinNodeArgs a) {
   if (a.loopback) domain = std::make_unique<dds::DdsDomain>(a.domain, dds::loopback_config_xml());
   dds::DdsParticipant p(a.domain);
   dds::TwinNode node(p, a.node);
-  std::printf("twin-node: %s (%s split) on DDS domain %u; waiting for gendp deploy\n",
-              a.node.task.c_str(), a.node.split.c_str(), a.domain);
+  std::printf(
+      "twin-node: %s (%s split, camera rig %s) on DDS domain %u; waiting for gendp deploy\n",
+      a.node.task.c_str(), a.node.split.c_str(), a.node.camera_rig.c_str(), a.domain);
   std::fflush(stdout);
   if (!node.wait_for_subscriber(a.connect_s)) {
     throw InitError("twin-node: no subscriber of " + std::string(dds::kJointStatesTopic) +
@@ -65,6 +66,9 @@ void register_twin_node_command(CLI::App& app) {
   cmd->add_option("--split", args->node.split, "instance split: train or test");
   cmd->add_option("--fixture", args->node.fixture,
                   "mug tree / sharpener: train (the paper's fixed fixture) or test (held out)");
+  cmd->add_option("--camera-rig", args->node.camera_rig,
+                  "the twin's camera rig: front or around (sim_bullet/camera_rig.h); the one the "
+                  "policy's demonstrations were rendered with (gendp deploy prints it)");
   cmd->add_option("--seed", args->seed, "first episode's seed");
   cmd->add_option("--episodes", args->episodes, "episodes (seeds seed, seed + 1, ...)");
   cmd->add_option("--max-steps", args->node.max_steps, "steps per episode (0: the task's)");

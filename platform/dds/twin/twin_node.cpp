@@ -61,7 +61,8 @@ struct TwinNode::Impl {
   Impl(const DdsParticipant& p, const TwinNodeConfig& c)
       : config(c),
         task(sim::make_task(c.task, task_config(c))),
-        cams(sim::default_robot_urdf(), sim::CameraRigConfig{}, sim::RasterizerConfig{}),
+        cams(sim::default_robot_urdf(), sim::camera_rig_preset(c.camera_rig),
+             sim::RasterizerConfig{}),
         joints_w(p, kJointStatesTopic, state_qos()),
         ee_w(p, kEePoseTopic, state_qos()),
         base_w(p, kRobotBasePoseTopic, camera_info_qos()),

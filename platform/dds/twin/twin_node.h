@@ -30,6 +30,9 @@ struct TwinNodeConfig {
   bool labels = true;                   // publish the twin's part / instance label images
   double hold_timeout_s = 0.2;          // the arm's watchdog
   double first_chunk_timeout_s = 10.0;  // per instant, before the episode's first chunk
+  // The twin's cameras (sim_bullet/camera_rig.h camera_rig_preset: "front" or "around"): the
+  // rig a policy's demonstrations were rendered with; the poses go out on the camera topics.
+  std::string camera_rig = "front";
 };
 
 struct TwinEpisodeResult {
