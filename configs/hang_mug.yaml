@@ -78,6 +78,9 @@ policy:
     # xyz of pose_points of the field's gripper_points gripper points join the feature.
     gripper_points: 0
     pose_points: 0
+    # SA1's centres from the object points only, not the gripper block (policy_config.h; false
+    # = the published encoder; true needs gripper_points, and pose_points for the gripper's pose).
+    object_centres: false
   unet:
     down_dims: [64, 128, 256]
     kernel_size: 5

@@ -183,7 +183,9 @@ void PointEncoder::encode(const float* field, const FrameBuffers& b, float* out)
 
   // SA1 on the field.
   const std::int64_t m1 = c.sa1.npoint;
-  k::fps(k::PointsView{fx, fy, fz, n}, m1, b.idx1, b.fps_scratch);
+  // Centres from the first centre_points() (object_centres: not the gripper block), groups
+  // from all n.
+  k::fps(k::PointsView{fx, fy, fz, c.centre_points()}, m1, b.idx1, b.fps_scratch);
   for (std::int64_t g = 0; g < m1; ++g) {
     b.xyz1[g] = fx[b.idx1[g]];
     b.xyz1[m1 + g] = fy[b.idx1[g]];

@@ -98,6 +98,11 @@ void PolicyConfig::validate() const {
     bad("encoder.pose_points = " + std::to_string(e.pose_points) +
         " must be in [0, encoder.gripper_points = " + std::to_string(e.gripper_points) + "]");
   }
+  if (e.object_centres && (e.gripper_points < 1 || e.centre_points() < e.sa1.npoint)) {
+    bad("encoder.object_centres needs encoder.gripper_points >= 1 and at least sa1.npoint = " +
+        std::to_string(e.sa1.npoint) +
+        " object points (num_points - gripper_points = " + std::to_string(e.centre_points()) + ")");
+  }
 
   const UnetConfig& u = unet;
   if (u.down_dims.empty()) bad("unet.down_dims must list at least one level");
@@ -164,6 +169,10 @@ std::map<std::string, std::string> PolicyConfig::architecture_metadata() const {
   if (encoder.pose_points > 0) {  // likewise
     m[p + "encoder.gripper_points"] = std::to_string(encoder.gripper_points);
     m[p + "encoder.pose_points"] = std::to_string(encoder.pose_points);
+  }
+  if (encoder.object_centres) {  // likewise
+    m[p + "encoder.gripper_points"] = std::to_string(encoder.gripper_points);
+    m[p + "encoder.object_centres"] = "true";
   }
   m[p + "unet.down_dims"] = join(unet.down_dims);
   m[p + "unet.kernel_size"] = std::to_string(unet.kernel_size);

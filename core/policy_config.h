@@ -43,6 +43,13 @@ struct PointEncoderConfig {
   // points the opening, exactly, where the max-pooled feature only approximates them.
   int gripper_points = 0;
   int pose_points = 0;
+  // SA1's centres by FPS over the object points only, the first num_points - gripper_points
+  // (a deviation from spec §4; false = the published encoder). Ball queries still search every
+  // point. At the home pose FPS puts a third of 128 centres on the gripper block and 1-2 on a
+  // mug's handle (scripts/sa1_centres.py); the gripper's pose then comes from pose_points.
+  bool object_centres = false;
+  // Points SA1's FPS draws its centres from.
+  int centre_points() const { return object_centres ? num_points - gripper_points : num_points; }
   // Features per frame: out_dim, then 3 per pose point (x, y, z of point 0 first).
   int feature_dim() const { return out_dim + 3 * pose_points; }
   // Index in the frame of pose point j < pose_points: the middle of the j-th of pose_points

@@ -84,6 +84,21 @@ TEST(PolicyConfigYaml, ReadsThePrivilegedState) {
   EXPECT_EQ(parse_policy_config(root["policy"], "old.yaml").privileged, PrivilegedState::kNone);
 }
 
+TEST(PolicyConfigYaml, ReadsObjectCentres) {
+  YAML::Node root = YAML::LoadFile((kConfigs / "policy_cpu.yaml").string());
+  EXPECT_FALSE(parse_policy_config(root["policy"], "cpu.yaml").encoder.object_centres);
+  root["policy"]["encoder"]["gripper_points"] = 100;
+  root["policy"]["encoder"]["object_centres"] = true;
+  EXPECT_TRUE(parse_policy_config(root["policy"], "edited.yaml").encoder.object_centres);
+  root["policy"]["encoder"]["gripper_points"] = 0;  // nothing to leave out: validate() says so
+  try {
+    parse_policy_config(root["policy"], "edited.yaml");
+    ADD_FAILURE() << "object_centres without gripper points was accepted";
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("encoder.object_centres"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PolicyConfigYaml, ReadsThePosePoints) {
   YAML::Node root = YAML::LoadFile((kConfigs / "policy_cpu.yaml").string());
   root["policy"]["encoder"]["gripper_points"] = 100;

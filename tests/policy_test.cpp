@@ -463,6 +463,37 @@ TEST_F(PolicyRuntime, PrivilegedStateFollowsTheFeaturesAndIsChecked) {
   std::filesystem::remove(q);
 }
 
+// Object centres (PointEncoderConfig::object_centres): SA1's centres come from the object
+// points only, so gripper points far from every object are neither centres nor neighbours:
+// wherever they are, the feature is the same; with centres from all points, where the
+// gripper is moves the feature. The metadata names the key.
+TEST_F(PolicyRuntime, ObjectCentresIgnoreAGripperFarFromTheObjects) {
+  PolicyConfig c = small_config();
+  c.encoder.gripper_points = 100;
+  c.encoder.object_centres = true;
+  EXPECT_EQ(c.encoder.centre_points(), c.encoder.num_points - 100);
+  EXPECT_EQ(c.architecture_metadata().at("gendp.policy.encoder.object_centres"), "true");
+  EXPECT_FALSE(small_config().architecture_metadata().count("gendp.policy.encoder.object_centres"));
+  auto feature_with_gripper_at = [&](const PolicyConfig& pc, float x) {
+    load(pc);
+    PolicyData data(*model_);
+    const int n = pc.encoder.num_points;
+    for (auto& f : frames_data_) {
+      for (int i = n - 100; i < n; ++i) f[static_cast<std::size_t>(i)] = x;  // x of the block
+    }
+    EXPECT_TRUE(policy_step(*model_, data, frames_, 3, serial_).ok());
+    return std::vector<float>(data.global_cond().begin(), data.global_cond().end());
+  };
+  EXPECT_EQ(feature_with_gripper_at(c, 10.0f), feature_with_gripper_at(c, 20.0f));
+  PolicyConfig all = c;
+  all.encoder.object_centres = false;
+  EXPECT_NE(feature_with_gripper_at(all, 10.0f), feature_with_gripper_at(all, 20.0f));
+  PolicyConfig none = small_config();
+  none.encoder.object_centres = true;  // no gripper block to leave out
+  EXPECT_NE(init_error_of([&] { none.validate(); }).find("encoder.object_centres"),
+            std::string::npos);
+}
+
 TEST_F(PolicyRuntime, NonFiniteObservationGivesAnErrorAndNoAction) {
   load(small_config());
   PolicyData data(*model_);

@@ -56,9 +56,10 @@ torch::Tensor SetAbstractionImpl::forward(torch::Tensor x) {
 }
 
 GroupIndices group_indices(const torch::Tensor& xyz_in, const SetAbstractionConfig& sa,
-                           kernels::BallQueryPadding padding) {
+                           kernels::BallQueryPadding padding, std::int64_t centre_points) {
   const auto xyz = xyz_in.detach().to(torch::kFloat).contiguous();
   const auto B = xyz.size(0), n = xyz.size(2);
+  const std::int64_t nc = centre_points > 0 ? std::min(centre_points, n) : n;
   const std::int64_t m = sa.npoint, s = sa.nsample;
   auto centroids = torch::empty({B, m}, torch::kInt32);
   auto neighbours = torch::empty({B, m, s}, torch::kInt32);
@@ -70,7 +71,7 @@ GroupIndices group_indices(const torch::Tensor& xyz_in, const SetAbstractionConf
     const float* p = xyz.data_ptr<float>() + b * 3 * n;
     const kernels::PointsView pts{p, p + n, p + 2 * n, n};
     std::int32_t* c = centroids.data_ptr<std::int32_t>() + b * m;
-    kernels::fps(pts, m, c, aligned);
+    kernels::fps(kernels::PointsView{p, p + n, p + 2 * n, nc}, m, c, aligned);
     for (std::int64_t g = 0; g < m; ++g) {
       for (int d = 0; d < 3; ++d) cxyz[static_cast<std::size_t>(d * m + g)] = p[d * n + c[g]];
     }
@@ -98,7 +99,7 @@ torch::Tensor PointNet2EncoderImpl::forward(torch::Tensor fields) {
   torch::Tensor feat;
   if (fields.size(1) > 3) feat = fields.narrow(1, 3, fields.size(1) - 3);
 
-  const GroupIndices g1 = group_indices(xyz, config_.sa1, config_.padding);
+  const GroupIndices g1 = group_indices(xyz, config_.sa1, config_.padding, config_.centre_points());
   auto l1_xyz = gather_columns(xyz, g1.centroids);
   auto l1_points = sa1->forward(group(xyz, feat, g1, config_.xyz_scale));  // (B, C1, m1)
 

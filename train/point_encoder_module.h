@@ -33,8 +33,10 @@ struct GroupIndices {
   torch::Tensor neighbours;
 };
 // xyz (B, 3, n) float CPU (any strides): the runtime's fps() + ball_query() per batch item.
+// centre_points > 0: the centres come from the first centre_points points only
+// (PointEncoderConfig::object_centres); the neighbours from all n.
 GroupIndices group_indices(const torch::Tensor& xyz, const SetAbstractionConfig& sa,
-                           kernels::BallQueryPadding padding);
+                           kernels::BallQueryPadding padding, std::int64_t centre_points = 0);
 
 class PointNet2EncoderImpl : public torch::nn::Module {
  public:

@@ -197,6 +197,19 @@ TEST(PolicyParity, CpuPresetWithPosePoints) {
   check_sample(s, SamplerKind::kDdim, 16, "cpu/pose points");
 }
 
+// SA1's centres from the object points only (PointEncoderConfig::object_centres), with the
+// gripper's pose as pose points: the same centres and features in both.
+TEST(PolicyParity, CpuPresetWithObjectCentres) {
+  torch::set_num_threads(1);
+  PolicyConfig c = PolicyConfig::cpu();
+  c.encoder.gripper_points = 100;
+  c.encoder.pose_points = 8;
+  c.encoder.object_centres = true;
+  ParityRig s = make_setup(c, "cpu_objc");
+  check_encoder_and_unet(s, "cpu/object centres");
+  check_sample(s, SamplerKind::kDdim, 16, "cpu/object centres");
+}
+
 // A policy given the object's yaw (PolicyConfig::privileged, a twin-only diagnostic): the two
 // floats follow the features in both, so the condition, the noise and the sample agree.
 TEST(PolicyParity, CpuPresetWithPrivilegedYaw) {

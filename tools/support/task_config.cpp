@@ -52,11 +52,12 @@ TaskConfig resolve(YAML::Node root, const std::string& source) {
         source + ": policy.encoder.in_channels = " + std::to_string(t.policy.encoder.in_channels) +
         " but the field has 3 + " + std::to_string(f.num_semantic) + " channels");
   }
-  if (t.policy.encoder.pose_points > 0 && t.policy.encoder.gripper_points != f.num_gripper_points) {
-    throw InitError(source + ": policy.encoder.gripper_points = " +
-                    std::to_string(t.policy.encoder.gripper_points) +
+  const PointEncoderConfig& pe = t.policy.encoder;
+  if ((pe.pose_points > 0 || pe.object_centres) && pe.gripper_points != f.num_gripper_points) {
+    throw InitError(source +
+                    ": policy.encoder.gripper_points = " + std::to_string(pe.gripper_points) +
                     " but field.num_gripper_points = " + std::to_string(f.num_gripper_points) +
-                    " (the pose points are read from the field's gripper points)");
+                    " (pose points and object centres need the field's gripper block)");
   }
   if (t.policy.arms != t.field.robot.arms) {
     throw InitError(source + ": policy.arms = " + std::to_string(t.policy.arms) +
