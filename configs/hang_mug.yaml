@@ -81,6 +81,11 @@ policy:
     # SA1's centres from the object points only, not the gripper block (policy_config.h; false
     # = the published encoder; true needs gripper_points, and pose_points for the gripper's pose).
     object_centres: false
+    # Per semantic channel, the mean xyz of the object points weighted by how far the channel
+    # rises above part_centroid_floor, and that weight's share W / (W + 1) (policy_config.h;
+    # false = the published encoder; needs semantic channels).
+    part_centroids: false
+    part_centroid_floor: 0.5
   unet:
     down_dims: [64, 128, 256]
     kernel_size: 5

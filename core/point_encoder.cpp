@@ -242,6 +242,28 @@ void PointEncoder::encode(const float* field, const FrameBuffers& b, float* out)
       pose[3 * j + d] = field[d * static_cast<std::size_t>(n) + i] * c.xyz_scale;
     }
   }
+
+  // Part centroids (PointEncoderConfig::part_centroids): where each semantic channel is.
+  if (c.part_centroids) {
+    float* parts = pose + 3 * c.pose_points;
+    const std::int64_t objects = n - c.gripper_points;
+    for (int s = 0; s < c.semantic_channels(); ++s) {
+      const float* ch = field + (3 + s) * n;
+      double w = 0, sx = 0, sy = 0, sz = 0;
+      for (std::int64_t i = 0; i < objects; ++i) {
+        const double wi = std::max(0.0, static_cast<double>(ch[i]) - c.part_centroid_floor);
+        w += wi;
+        sx += wi * fx[i];
+        sy += wi * fy[i];
+        sz += wi * fz[i];
+      }
+      const double inv = w > 0 ? static_cast<double>(c.xyz_scale) / w : 0.0;
+      parts[4 * s] = static_cast<float>(sx * inv);
+      parts[4 * s + 1] = static_cast<float>(sy * inv);
+      parts[4 * s + 2] = static_cast<float>(sz * inv);
+      parts[4 * s + 3] = static_cast<float>(w / (w + 1.0));
+    }
+  }
 }
 
 double PointEncoder::flops() const {

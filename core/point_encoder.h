@@ -58,8 +58,8 @@ class PointEncoder {
   FrameBuffers bind(const Arena& arena, const Plan& plan) const;
 
   // field: in_channels × num_points floats, channel-major (rows x, y, z, then features);
-  // out: config.feature_dim() floats (out_dim, then the pose points' xyz). The field must be
-  // finite (the policy checks it).
+  // out: config.feature_dim() floats (out_dim, the pose points' xyz, the part centroids). The field
+  // must be finite (the policy checks it).
   void encode(const float* field, const FrameBuffers& b, float* out) const;
 
   // Multiply-add FLOPs (2 per MAC) of one encode, convs and linears only.

@@ -103,6 +103,18 @@ void PolicyConfig::validate() const {
         std::to_string(e.sa1.npoint) +
         " object points (num_points - gripper_points = " + std::to_string(e.centre_points()) + ")");
   }
+  if (e.part_centroids && e.semantic_channels() < 1) {
+    bad("encoder.part_centroids needs semantic channels (encoder.in_channels = " +
+        std::to_string(e.in_channels) + ", xyz only)");
+  }
+  if (e.part_centroids && e.gripper_points >= e.num_points) {
+    bad("encoder.part_centroids needs object points (encoder.gripper_points = " +
+        std::to_string(e.gripper_points) + " = encoder.num_points)");
+  }
+  if (!(e.part_centroid_floor >= 0.0f && e.part_centroid_floor < 1.0f)) {
+    bad("encoder.part_centroid_floor = " + float_text(e.part_centroid_floor) +
+        " must be in [0, 1) (the channels are clamped cosine similarities)");
+  }
 
   const UnetConfig& u = unet;
   if (u.down_dims.empty()) bad("unet.down_dims must list at least one level");
@@ -173,6 +185,11 @@ std::map<std::string, std::string> PolicyConfig::architecture_metadata() const {
   if (encoder.object_centres) {  // likewise
     m[p + "encoder.gripper_points"] = std::to_string(encoder.gripper_points);
     m[p + "encoder.object_centres"] = "true";
+  }
+  if (encoder.part_centroids) {  // likewise
+    m[p + "encoder.gripper_points"] = std::to_string(encoder.gripper_points);
+    m[p + "encoder.part_centroids"] = "true";
+    m[p + "encoder.part_centroid_floor"] = float_text(encoder.part_centroid_floor);
   }
   m[p + "unet.down_dims"] = join(unet.down_dims);
   m[p + "unet.kernel_size"] = std::to_string(unet.kernel_size);

@@ -48,10 +48,22 @@ struct PointEncoderConfig {
   // point. At the home pose FPS puts a third of 128 centres on the gripper block and 1-2 on a
   // mug's handle (scripts/sa1_centres.py); the gripper's pose then comes from pose_points.
   bool object_centres = false;
+  // Part centroids (a deviation from spec §4; false = the published encoder). Per semantic
+  // channel s, over the object points (the first num_points - gripper_points), with weights
+  // w_i = max(channel_s(i) - part_centroid_floor, 0) and W = sum w_i: the weighted mean xyz
+  // (times xyz_scale; 0 when W = 0) and W / (W + 1), appended after the pose points. It hands
+  // the network where each part is (the handle against the body gives the mug's yaw), which
+  // the 128 SA1 centres carry only when one lands on the part (1-2 on a handle,
+  // scripts/sa1_centres.py).
+  bool part_centroids = false;
+  float part_centroid_floor = 0.5f;
+  int semantic_channels() const { return in_channels - 3; }
+  int part_centroid_dim() const { return part_centroids ? 4 * semantic_channels() : 0; }
   // Points SA1's FPS draws its centres from.
   int centre_points() const { return object_centres ? num_points - gripper_points : num_points; }
-  // Features per frame: out_dim, then 3 per pose point (x, y, z of point 0 first).
-  int feature_dim() const { return out_dim + 3 * pose_points; }
+  // Features per frame: out_dim, then 3 per pose point (x, y, z of point 0 first), then 4 per
+  // semantic channel with part_centroids (x, y, z, W / (W + 1) of channel 0 first).
+  int feature_dim() const { return out_dim + 3 * pose_points + part_centroid_dim(); }
   // Index in the frame of pose point j < pose_points: the middle of the j-th of pose_points
   // equal slices of the gripper block.
   int pose_point_index(int j) const {

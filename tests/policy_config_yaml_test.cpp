@@ -84,6 +84,26 @@ TEST(PolicyConfigYaml, ReadsThePrivilegedState) {
   EXPECT_EQ(parse_policy_config(root["policy"], "old.yaml").privileged, PrivilegedState::kNone);
 }
 
+TEST(PolicyConfigYaml, ReadsPartCentroids) {
+  YAML::Node root = YAML::LoadFile((kConfigs / "policy_cpu.yaml").string());
+  const PolicyConfig plain = parse_policy_config(root["policy"], "cpu.yaml");
+  EXPECT_FALSE(plain.encoder.part_centroids);
+  EXPECT_EQ(plain.encoder.part_centroid_floor, 0.5f);
+  root["policy"]["encoder"]["part_centroids"] = true;
+  root["policy"]["encoder"]["part_centroid_floor"] = 0.3;
+  const PolicyConfig edited = parse_policy_config(root["policy"], "edited.yaml");
+  EXPECT_TRUE(edited.encoder.part_centroids);
+  EXPECT_FLOAT_EQ(edited.encoder.part_centroid_floor, 0.3f);
+  root["policy"]["encoder"]["part_centroid_floor"] = -0.1;
+  try {
+    parse_policy_config(root["policy"], "edited.yaml");
+    ADD_FAILURE() << "a negative part_centroid_floor was accepted";
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("encoder.part_centroid_floor"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(PolicyConfigYaml, ReadsObjectCentres) {
   YAML::Node root = YAML::LoadFile((kConfigs / "policy_cpu.yaml").string());
   EXPECT_FALSE(parse_policy_config(root["policy"], "cpu.yaml").encoder.object_centres);

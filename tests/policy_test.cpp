@@ -494,6 +494,58 @@ TEST_F(PolicyRuntime, ObjectCentresIgnoreAGripperFarFromTheObjects) {
             std::string::npos);
 }
 
+// Part centroids (PointEncoderConfig::part_centroids): per semantic channel, the mean xyz of
+// the object points weighted by how far the channel rises above the floor (times xyz_scale),
+// then W / (W + 1); a channel nowhere above the floor gives zeros, and the gripper block
+// counts for nothing however high its channels are. The metadata names the keys.
+TEST_F(PolicyRuntime, PartCentroidsAreWhereTheChannelsRise) {
+  PolicyConfig c = small_config();
+  c.encoder.gripper_points = 100;
+  c.encoder.in_channels = 5;  // two semantic channels
+  c.encoder.part_centroids = true;
+  c.encoder.part_centroid_floor = 0.5f;
+  c.encoder.xyz_scale = 20;
+  const int S = c.encoder.semantic_channels();
+  ASSERT_GE(S, 2);
+  EXPECT_EQ(c.encoder.feature_dim(), c.encoder.out_dim + 4 * S);
+  EXPECT_EQ(c.architecture_metadata().at("gendp.policy.encoder.part_centroids"), "true");
+  EXPECT_EQ(c.architecture_metadata().at("gendp.policy.encoder.part_centroid_floor"), "0.5");
+  EXPECT_FALSE(small_config().architecture_metadata().count("gendp.policy.encoder.part_centroids"));
+  load(c);
+  const int n = c.encoder.num_points;
+  const auto at = [n](int channel, int i) { return static_cast<std::size_t>(channel * n + i); };
+  for (auto& f : frames_data_) {
+    for (int s = 0; s < S; ++s) {
+      for (int i = 0; i < n; ++i) f[at(3 + s, i)] = 0.25f * static_cast<float>((i % 3) == 0);
+    }
+    f[at(3, 10)] = 0.9f;                                                 // weight 0.4
+    f[at(3, 20)] = 0.7f;                                                 // weight 0.2
+    for (int i = n - 100; i < n; ++i) f[at(3, i)] = f[at(4, i)] = 1.0f;  // the gripper block
+  }
+  PolicyData data(*model_);
+  ASSERT_TRUE(policy_step(*model_, data, frames_, 3, serial_).ok());
+  const auto dim = static_cast<std::size_t>(c.encoder.feature_dim());
+  for (std::size_t f = 0; f < 2; ++f) {
+    const float* parts = data.global_cond().data() + f * dim + c.encoder.out_dim;
+    const auto& x = frames_data_[f];
+    for (int d = 0; d < 3; ++d) {
+      const double want = 20.0 * (0.4 * x[at(d, 10)] + 0.2 * x[at(d, 20)]) / 0.6;
+      EXPECT_NEAR(parts[d], want, 1e-5) << "frame " << f << " axis " << d;
+    }
+    EXPECT_NEAR(parts[3], 0.6 / 1.6, 1e-6);
+    for (int k = 4; k < 8; ++k) EXPECT_EQ(parts[k], 0.0f) << "channel 1 is nowhere above 0.5";
+  }
+  PolicyConfig xyz_only = small_config();
+  xyz_only.encoder.in_channels = 3;
+  xyz_only.encoder.part_centroids = true;
+  EXPECT_NE(init_error_of([&] { xyz_only.validate(); }).find("encoder.part_centroids"),
+            std::string::npos);
+  PolicyConfig floor = c;
+  floor.encoder.part_centroid_floor = 1.0f;
+  EXPECT_NE(init_error_of([&] { floor.validate(); }).find("encoder.part_centroid_floor"),
+            std::string::npos);
+}
+
 TEST_F(PolicyRuntime, NonFiniteObservationGivesAnErrorAndNoAction) {
   load(small_config());
   PolicyData data(*model_);

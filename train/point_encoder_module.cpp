@@ -112,10 +112,24 @@ torch::Tensor PointNet2EncoderImpl::forward(torch::Tensor fields) {
   auto l3 = sa3->forward(all).squeeze(2);  // (B, C3)
   auto x = drop1->forward(torch::relu(fc1->forward(l3)));
   auto out = fc2->forward(x);
-  if (config_.pose_points == 0) return out;
-  // Pose points (PointEncoderConfig::pose_points): (B, 3 * K), point 0's x, y, z first.
-  auto pose = xyz.index_select(2, pose_index_).transpose(1, 2);
-  return torch::cat({out, pose.reshape({xyz.size(0), -1}) * config_.xyz_scale}, 1);
+  std::vector<torch::Tensor> parts{out};
+  if (config_.pose_points > 0) {
+    // Pose points (PointEncoderConfig::pose_points): (B, 3 * K), point 0's x, y, z first.
+    auto pose = xyz.index_select(2, pose_index_).transpose(1, 2);
+    parts.push_back(pose.reshape({xyz.size(0), -1}) * config_.xyz_scale);
+  }
+  if (config_.part_centroids) {
+    // Part centroids (PointEncoderConfig::part_centroids): (B, 4 * S), channel 0's x, y, z, mass.
+    const auto objects = config_.num_points - config_.gripper_points;
+    auto w = torch::relu(feat.narrow(2, 0, objects) - config_.part_centroid_floor);  // (B, S, n)
+    auto total = w.sum(2, true);                                                     // (B, S, 1)
+    auto weighted = torch::matmul(w, xyz.narrow(2, 0, objects).transpose(1, 2));     // (B, S, 3)
+    auto mean =
+        torch::where(total > 0, weighted / total.clamp_min(1e-30f), torch::zeros_like(weighted)) *
+        config_.xyz_scale;
+    parts.push_back(torch::cat({mean, total / (total + 1)}, 2).reshape({xyz.size(0), -1}));
+  }
+  return parts.size() == 1 ? out : torch::cat(parts, 1);
 }
 
 }  // namespace gendp::train

@@ -210,6 +210,20 @@ TEST(PolicyParity, CpuPresetWithObjectCentres) {
   check_sample(s, SamplerKind::kDdim, 16, "cpu/object centres");
 }
 
+// Part centroids (PointEncoderConfig::part_centroids) after the pose points, with object
+// centres: the weighted means and masses agree, and so do the features and the sample.
+TEST(PolicyParity, CpuPresetWithPartCentroids) {
+  torch::set_num_threads(1);
+  PolicyConfig c = PolicyConfig::cpu();
+  c.encoder.gripper_points = 100;
+  c.encoder.pose_points = 8;
+  c.encoder.object_centres = true;
+  c.encoder.part_centroids = true;
+  ParityRig s = make_setup(c, "cpu_parts");
+  check_encoder_and_unet(s, "cpu/part centroids");
+  check_sample(s, SamplerKind::kDdim, 16, "cpu/part centroids");
+}
+
 // A policy given the object's yaw (PolicyConfig::privileged, a twin-only diagnostic): the two
 // floats follow the features in both, so the condition, the noise and the sample agree.
 TEST(PolicyParity, CpuPresetWithPrivilegedYaw) {
