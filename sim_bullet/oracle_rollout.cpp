@@ -35,9 +35,15 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
   task.reset(seed);
   RolloutResult result;
   result.instance = task.randomization().instance;
-  result.grasp_mode = static_cast<int>(
-      seed % static_cast<std::uint64_t>(name_ == "hang_mug" ? HangMugOracle::kNumGraspModes
-                                                            : InsertPencilOracle::kNumGraspModes));
+  const int modes =
+      name_ == "hang_mug" ? HangMugOracle::kNumGraspModes : InsertPencilOracle::kNumGraspModes;
+  if (options_.grasp_mode >= modes) {
+    throw InitError("grasp mode " + std::to_string(options_.grasp_mode) + ": " + name_ +
+                    "'s oracle has modes 0-" + std::to_string(modes - 1));
+  }
+  result.grasp_mode = options_.grasp_mode >= 0
+                          ? options_.grasp_mode
+                          : static_cast<int>(seed % static_cast<std::uint64_t>(modes));
   TaskOracle oracle = TaskOracle::start(task, result.grasp_mode);
 
   Episode& e = result.episode;

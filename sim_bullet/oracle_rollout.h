@@ -48,6 +48,10 @@ struct RolloutOptions {
   CameraRigConfig cameras;
   RasterizerConfig raster;
   ActionNoiseConfig action_noise;  // off by default
+  // The oracle's grasp mode: -1 draws it per seed (seed % the task's modes, as the bundled
+  // demonstrations), k >= 0 uses mode k for every seed (one grip and hang point: a policy's
+  // target is then a function of the scene alone). The provenance records the mode either way.
+  int grasp_mode = -1;
 };
 
 struct RolloutResult {

@@ -98,6 +98,34 @@ TEST(OracleRollout, AroundRigIsRecordedInTheViewsAndTheProvenance) {
   EXPECT_LT(cams[2].camera_in_world().t[0], 0.0);
 }
 
+// RolloutOptions::grasp_mode: one mode for every seed (seed 2 would draw mode 2), recorded in
+// the provenance; a mode the task's oracle does not have is an InitError naming it.
+TEST(OracleRollout, AFixedGraspModeIsUsedForEverySeed) {
+  TaskConfig cfg;
+  RolloutOptions opt;
+  opt.record_images = false;
+  opt.grasp_mode = 0;
+  OracleRollout rollout("insert_pencil", cfg, opt);
+  const RolloutResult r = rollout.run(2);
+  EXPECT_EQ(r.grasp_mode, 0);
+  ASSERT_TRUE(r.success);
+  EXPECT_NE(r.episode.provenance.find("oracle grasp mode 0;"), std::string::npos)
+      << r.episode.provenance;
+  RolloutOptions drawn = opt;
+  drawn.grasp_mode = -1;
+  const RolloutResult d = OracleRollout("insert_pencil", cfg, drawn).run(2);
+  EXPECT_EQ(d.grasp_mode, 2);
+  // The two runs differ: the grasp is taken at another point along the pencil.
+  EXPECT_NE(r.trace, d.trace);
+  opt.grasp_mode = 3;
+  try {
+    OracleRollout("insert_pencil", cfg, opt).run(2);
+    ADD_FAILURE() << "grasp mode 3 was accepted";
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("grasp mode 3"), std::string::npos) << e.what();
+  }
+}
+
 TEST(OracleRollout, SuccessfulEpisodeRoundTripsThroughTheEpisodeFile) {
   TaskConfig cfg;
   RolloutOptions opt;

@@ -1,5 +1,5 @@
 // gendp collect --task hang_mug --split train --episodes 200 --seed-start S --out DIR
-//               [--shard k/n] [--no-images] [--traces K]
+//               [--shard k/n] [--no-images] [--traces K] [--grasp-mode K]
 //               [--action-noise SIGMA_M [--noise-correlation RHO]]
 //               [--takeover-policy FILE [--takeover-delay-max D | --takeover-at-step A:B]
 //                [--threads T]]
@@ -57,6 +57,7 @@ struct CollectArgs {
   std::string task = "hang_mug", split = "train", fixture = "train", out, shard = "0/1";
   std::int64_t episodes = 200, seed_start = 0, traces = 0;
   bool no_images = false;
+  int grasp_mode = -1;                      // -1: seed % modes (sim::RolloutOptions::grasp_mode)
   std::string takeover_policy, camera_rig;  // "" = front (a takeover policy's own rig)
   int takeover_delay_max = 120, threads = 0;
   std::string takeover_at_step;  // "A:B", empty: the delay after the lift
@@ -183,6 +184,7 @@ void run_collect(const CollectArgs& a) {
   sim::RolloutOptions opt;
   opt.record_images = !a.no_images;
   opt.action_noise = a.noise;
+  opt.grasp_mode = a.grasp_mode;
   opt.cameras = sim::camera_rig_preset(a.camera_rig.empty() ? "front" : a.camera_rig);
   a.noise.validate();
   sim::OracleRollout rollout(a.task, cfg, opt);  // InitError for an unknown task / split
@@ -281,6 +283,10 @@ void register_collect_command(CLI::App& app) {
          "takes over at an episode step each seed draws from A to B, re-grasping the object "
          "if the policy does not hold it (recovery labels for the approach and grasp)")
       ->excludes(delay);
+  cmd->add_option("--grasp-mode", args->grasp_mode,
+                  "the oracle's grasp mode for every seed (0-2); -1 (default) draws it per seed "
+                  "as seed % 3, as the bundled demonstrations were made")
+      ->check(CLI::Range(-1, 2));
   cmd->add_option("--threads", args->threads,
                   "with --takeover-policy: policy threads (default: the policy config's)");
   cmd->callback([args] { run_collect(*args); });
