@@ -3,6 +3,9 @@
 
     gendp train --config configs/hang_mug.yaml --data DEMOS ...   # fills cache/fields
     scripts/part_centroid_yaw.py cache/fields TRACES [--floor 0.5] [--episodes 120]
+    # or first frames from `gendp viz field-episode --config configs/hang_mug.yaml
+    #   --episode DEMOS/episode_<seed>.hdf5 --out VIZ/episode_<seed>` (e.g. test mugs):
+    scripts/part_centroid_yaw.py VIZ TRACES --viz [--floor 0.4]
 
 On each cached demonstration's first frame, per mug channel (handle, body, rim: the field's
 three), the centroid the encoder's part_centroids computes (core/policy_config.h): the mean xy
@@ -11,16 +14,34 @@ direction from the body's centroid to the handle's is compared with the mug's ya
 TRACES/episode_<k>.csv (`gendp collect --traces`; the handle points along the mug's +x).
 Prints the error's median, 80th percentile and maximum, how many are within 15 degrees, and
 the channels' total weights W of the first episodes. Entries with 3 channels are skipped;
---episodes bounds the cache files read, in file-name order.
+--episodes bounds the cache files read, in file-name order. With --viz the first argument holds
+episode_<seed>/field.npy folders (float32 (6, 4000), the frame viz field-episode builds).
 """
 import argparse
 import glob
 import math
 import os
+import struct
 import sys
+from array import array
 
 from hang_mug_releases import read_trace
 from sa1_centres import OBJECT_POINTS, first_frame
+
+
+def viz_frame(folder):
+    """The (6, 4000) float32 field.npy that `gendp viz field-episode` writes, as channel rows."""
+    with open(os.path.join(folder, "field.npy"), "rb") as f:
+        data = f.read()
+    if data[:6] != b"\x93NUMPY":
+        sys.exit(f"{folder}/field.npy: not a .npy file")
+    header_len = struct.unpack("<H", data[8:10])[0]
+    header = data[10:10 + header_len].decode("latin1")
+    if "'<f4'" not in header or "(6, 4000)" not in header:
+        sys.exit(f"{folder}/field.npy: expected float32 (6, 4000), header {header.strip()}")
+    v = array("f")
+    v.frombytes(data[10 + header_len:10 + header_len + 6 * 4000 * 4])
+    return [v[k * 4000:(k + 1) * 4000] for k in range(6)]
 
 
 def centroid(ch, channel, floor):
@@ -39,10 +60,16 @@ def main():
     ap.add_argument("traces")
     ap.add_argument("--floor", type=float, default=0.5)
     ap.add_argument("--episodes", type=int, default=120)
+    ap.add_argument("--viz", action="store_true",
+                    help="the first argument holds viz field-episode folders episode_<seed>")
     a = ap.parse_args()
     errors, weights = [], []
-    for path in sorted(glob.glob(os.path.join(a.cache, "episode_*.safetensors")))[: a.episodes]:
-        ch = first_frame(path)
+    pattern = "episode_*" if a.viz else "episode_*.safetensors"
+    paths = sorted(glob.glob(os.path.join(a.cache, pattern)))
+    if a.viz:
+        paths = [p for p in paths if os.path.isdir(p)]
+    for path in paths[: a.episodes]:
+        ch = viz_frame(path) if a.viz else first_frame(path)
         name = os.path.basename(path).split("-")[0]
         trace = os.path.join(a.traces, name + ".csv")
         if ch is None or not os.path.exists(trace):
@@ -59,6 +86,7 @@ def main():
     print(f"{len(e)} first frames, floor {a.floor}: body-to-handle direction against the mug's "
           f"yaw: median {e[len(e) // 2]:.1f} deg, 80th percentile {e[int(0.8 * len(e))]:.1f}, "
           f"max {e[-1]:.1f}; within 15 deg: {sum(x < 15 for x in e)} / {len(e)}")
+    print("errors in file order: " + " ".join(f"{x:.0f}" for x in errors))
     print("total weight W handle / body / rim, first episodes: " + "; ".join(weights[:8]))
 
 
