@@ -1,5 +1,6 @@
 # Hang Mug in the twin: Ours (xyz + 3 mug-part channels).
-# gendp train --config configs/hang_mug.yaml --data data/hang_mug --out runs/hang_mug
+# gendp train --config configs/hang_mug.yaml --data data/hang_mug_around_demos --out runs/hang_mug
+# (demonstrations from gendp collect --camera-rig around: scripts/reproduce.sh)
 # Backbone: the SIMULATED twin-parts stand-in for DINOv2 (part labels rendered by the twin);
 # for real cameras set backbone.kind: dinov2 and make refs with gendp refs from-file.
 task: hang_mug
@@ -74,18 +75,22 @@ policy:
     # xyz x 20 before the MLPs (deviation from spec §4, which uses metres): in metres the
     # encoder's output hardly varied between scenes and the trained policy ignored them.
     xyz_scale: 20
-    # Proprioception from the cloud (policy_config.h; 0 = off, as the bundled policies): the
-    # xyz of pose_points of the field's gripper_points gripper points join the feature.
-    gripper_points: 0
-    pose_points: 0
-    # SA1's centres from the object points only, not the gripper block (policy_config.h; false
-    # = the published encoder; true needs gripper_points, and pose_points for the gripper's pose).
-    object_centres: false
+    # The bundled Hang Mug recipe adds three options to the published encoder (policy_config.h;
+    # results/experiments/hang_mug_part_centroids: on the around rig 36 % seen / 36 % unseen
+    # against 14 % / 10 % for the published encoder, paired p = 7e-5).
+    # Proprioception from the cloud: the xyz of pose_points of the field's gripper_points
+    # gripper points join the feature (0 / 0 = off, the published encoder).
+    gripper_points: 400
+    pose_points: 8
+    # SA1's centres from the object points only, not the gripper block (false = the published
+    # encoder; true needs gripper_points, and pose_points for the gripper's pose).
+    object_centres: true
     # Per semantic channel, the mean xyz of the object points weighted by how far the channel
-    # rises above part_centroid_floor, and that weight's share W / (W + 1) (policy_config.h;
-    # false = the published encoder; needs semantic channels).
-    part_centroids: false
-    part_centroid_floor: 0.5
+    # rises above part_centroid_floor, and that weight's share W / (W + 1): how the encoder
+    # reads the mug's yaw (false = the published encoder; needs semantic channels). Floor 0.4,
+    # not 0.5: unseen mugs' handles light the handle channel only to 0.45-0.62.
+    part_centroids: true
+    part_centroid_floor: 0.4
   unet:
     down_dims: [64, 128, 256]
     kernel_size: 5

@@ -1,6 +1,6 @@
 # Hang Mug in the twin: Ours w/o semantics (xyz only; the ablation of
 # the seed's Table 2). Same data, policy sizes and training as configs/hang_mug.yaml.
-# gendp train --config configs/hang_mug_no_semantics.yaml --data data/hang_mug --out runs/hang_mug_no_semantics
+# gendp train --config configs/hang_mug_no_semantics.yaml --data data/hang_mug_around_demos --out runs/hang_mug_no_semantics
 task: hang_mug
 field:
   semantics: false        # S = 0: the field is xyz only
@@ -70,18 +70,14 @@ policy:
     # xyz x 20 before the MLPs (deviation from spec §4, which uses metres): in metres the
     # encoder's output hardly varied between scenes and the trained policy ignored them.
     xyz_scale: 20
-    # Proprioception from the cloud (policy_config.h; 0 = off, as the bundled policies): the
-    # xyz of pose_points of the field's gripper_points gripper points join the feature.
-    gripper_points: 0
-    pose_points: 0
-    # SA1's centres from the object points only, not the gripper block (policy_config.h; false
-    # = the published encoder; true needs gripper_points, and pose_points for the gripper's pose).
-    object_centres: false
-    # Per semantic channel, the mean xyz of the object points weighted by how far the channel
-    # rises above part_centroid_floor, and that weight's share W / (W + 1) (policy_config.h;
-    # false = the published encoder; needs semantic channels).
+    # The same encoder options as configs/hang_mug.yaml, less the one that needs semantic
+    # channels (part centroids): pose points of the gripper block and SA1's centres from the
+    # object points (policy_config.h).
+    gripper_points: 400
+    pose_points: 8
+    object_centres: true
     part_centroids: false
-    part_centroid_floor: 0.5
+    part_centroid_floor: 0.4
   unet:
     down_dims: [64, 128, 256]
     kernel_size: 5

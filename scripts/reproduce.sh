@@ -31,6 +31,11 @@ STEPS=${STEPS:-10000}
 read -r SAMPLER_KIND SAMPLER_STEPS <<< "${SAMPLER:-ddpm 100}"
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 declare -A DEMOS=([hang_mug]=200 [insert_pencil]=100)   # spec §7 / Table 1
+# Hang Mug's cameras see the handle from every side (--camera-rig around: with the default
+# front rig a handle turned away is hidden; results/experiments/hang_mug_camera_rig). The rig
+# goes into each file's provenance and the policy file; eval renders with it.
+declare -A RIG=([hang_mug]=around [insert_pencil]=front)
+declare -A DATA=([hang_mug]=data/hang_mug_around [insert_pencil]=data/insert_pencil)
 
 stamp() { date -u +%FT%TZ; }
 timed() {  # timed <label> <command...>: runs it and appends the wall time to the stage log
@@ -43,23 +48,24 @@ mkdir -p results/eval data runs
 
 for task in $TASKS; do
   want=${DEMOS[$task]}
-  have=$(ls data/$task/episode_*.hdf5 2>/dev/null | wc -l || true)
+  data=${DATA[$task]}
+  have=$(ls "$data"/episode_*.hdf5 2>/dev/null | wc -l || true)
   if [ "$have" -lt "$want" ]; then
     # The oracle succeeds ~95-100 %: collect a margin of seeds, keep the first $want files.
     timed collect "$GENDP" collect --task "$task" --split train --episodes $((want + want / 10 + 5)) \
-      --seed-start 0 --out "data/$task"
+      --seed-start 0 --camera-rig "${RIG[$task]}" --out "$data"
   fi
   # Exactly the first $want successful seeds form the dataset.
-  mkdir -p "data/${task}_demos"
-  ls -v "data/$task" | grep '^episode_.*\.hdf5$' | head -n "$want" | while read -r f; do
-    ln -sf "$(realpath "data/$task/$f")" "data/${task}_demos/$f"
+  mkdir -p "${data}_demos"
+  ls -v "$data" | grep '^episode_.*\.hdf5$' | head -n "$want" | while read -r f; do
+    ln -sf "$(realpath "$data/$f")" "${data}_demos/$f"
   done
   for variant in "" _no_semantics; do
     run=runs/$task$variant
     if [ ! -f "$run/policy.safetensors" ]; then
       resume=""
       [ -d "$run/checkpoints" ] && [ -n "$(ls "$run/checkpoints" 2>/dev/null)" ] && resume=--resume
-      timed train "$GENDP" train --config "configs/$task$variant.yaml" --data "data/${task}_demos" \
+      timed train "$GENDP" train --config "configs/$task$variant.yaml" --data "${data}_demos" \
         --out "$run" --set train.threads="$THREADS" --set train.steps="$STEPS" $resume
     fi
     # The F16 file is what the table evaluates, so every number is a bundled file's; Ours is
@@ -73,7 +79,7 @@ for task in $TASKS; do
       out=results/eval/$task${variant}_$split
       seed=$([ "$split" = train ] && echo 100000 || echo 200000)
       if [ ! -f "$out/eval.json" ]; then
-        timed eval "$GENDP" eval --policy "$bundled" --split "$split" \
+        timed eval "$GENDP" eval --policy "$bundled" --split "$split" --threads 1 \
           --episodes "$EPISODES_EVAL" --seed-start "$seed" --videos 1 --out "$out"
       fi
     done
