@@ -171,69 +171,64 @@ TEST(PolicyParity, CpuPreset) {
   check_sample(s, SamplerKind::kDdpm, 100, "cpu");
 }
 
-TEST(PolicyParity, CpuPresetMinusOnePadding) {
+// The cpu preset with one encoder or condition option changed: encoder and U-Net agree, and
+// where the option adds to the condition, so does a DDIM-16 sample.
+struct EncoderVariant {
+  const char* name;  // the test's name
+  void (*apply)(PolicyConfig&);
+  bool sample;  // also compare a full DDIM-16 sample
+};
+
+class PolicyParityVariant : public ::testing::TestWithParam<EncoderVariant> {};
+
+TEST_P(PolicyParityVariant, MatchesTheTorchModel) {
   torch::set_num_threads(1);
+  const EncoderVariant& v = GetParam();
   PolicyConfig c = PolicyConfig::cpu();
-  c.encoder.padding = kernels::BallQueryPadding::kMinusOne;
-  ParityRig s = make_setup(c, "cpu_m1");
-  check_encoder_and_unet(s, "cpu/minus-one padding");
+  v.apply(c);
+  ParityRig s = make_setup(c, std::string("cpu_") + v.name);
+  const std::string label = std::string("cpu/") + v.name;
+  check_encoder_and_unet(s, label.c_str());
+  if (v.sample) check_sample(s, SamplerKind::kDdim, 16, label.c_str());
 }
 
-TEST(PolicyParity, CpuPresetUnscaledXyz) {
-  torch::set_num_threads(1);
-  PolicyConfig c = PolicyConfig::cpu();
-  c.encoder.xyz_scale = 1;  // the published encoder (metres)
-  ParityRig s = make_setup(c, "cpu_s1");
-  check_encoder_and_unet(s, "cpu/xyz_scale 1");
-}
-
-TEST(PolicyParity, CpuPresetWithPosePoints) {
-  torch::set_num_threads(1);
-  PolicyConfig c = PolicyConfig::cpu();
+void with_pose_points(PolicyConfig& c) {
   c.encoder.gripper_points = 100;
   c.encoder.pose_points = 8;
-  ParityRig s = make_setup(c, "cpu_pose");
-  check_encoder_and_unet(s, "cpu/pose points");
-  check_sample(s, SamplerKind::kDdim, 16, "cpu/pose points");
 }
 
-// SA1's centres from the object points only (PointEncoderConfig::object_centres), with the
-// gripper's pose as pose points: the same centres and features in both.
-TEST(PolicyParity, CpuPresetWithObjectCentres) {
-  torch::set_num_threads(1);
-  PolicyConfig c = PolicyConfig::cpu();
-  c.encoder.gripper_points = 100;
-  c.encoder.pose_points = 8;
-  c.encoder.object_centres = true;
-  ParityRig s = make_setup(c, "cpu_objc");
-  check_encoder_and_unet(s, "cpu/object centres");
-  check_sample(s, SamplerKind::kDdim, 16, "cpu/object centres");
-}
-
-// Part centroids (PointEncoderConfig::part_centroids) after the pose points, with object
-// centres: the weighted means and masses agree, and so do the features and the sample.
-TEST(PolicyParity, CpuPresetWithPartCentroids) {
-  torch::set_num_threads(1);
-  PolicyConfig c = PolicyConfig::cpu();
-  c.encoder.gripper_points = 100;
-  c.encoder.pose_points = 8;
-  c.encoder.object_centres = true;
-  c.encoder.part_centroids = true;
-  ParityRig s = make_setup(c, "cpu_parts");
-  check_encoder_and_unet(s, "cpu/part centroids");
-  check_sample(s, SamplerKind::kDdim, 16, "cpu/part centroids");
-}
-
-// A policy given the object's yaw (PolicyConfig::privileged, a twin-only diagnostic): the two
-// floats follow the features in both, so the condition, the noise and the sample agree.
-TEST(PolicyParity, CpuPresetWithPrivilegedYaw) {
-  torch::set_num_threads(1);
-  PolicyConfig c = PolicyConfig::cpu();
-  c.privileged = PrivilegedState::kObjectYaw;
-  ParityRig s = make_setup(c, "cpu_yaw");
-  check_encoder_and_unet(s, "cpu/privileged yaw");
-  check_sample(s, SamplerKind::kDdim, 16, "cpu/privileged yaw");
-}
+INSTANTIATE_TEST_SUITE_P(
+    CpuPreset, PolicyParityVariant,
+    ::testing::Values(
+        EncoderVariant{
+            "minus_one_padding",
+            [](PolicyConfig& c) { c.encoder.padding = kernels::BallQueryPadding::kMinusOne; },
+            false},
+        // the published encoder reads metres
+        EncoderVariant{"unscaled_xyz", [](PolicyConfig& c) { c.encoder.xyz_scale = 1; }, false},
+        EncoderVariant{"pose_points", with_pose_points, true},
+        // SA1's centres from the object points only, the gripper's pose as pose points
+        EncoderVariant{"object_centres",
+                       [](PolicyConfig& c) {
+                         with_pose_points(c);
+                         c.encoder.object_centres = true;
+                       },
+                       true},
+        // part centroids after the pose points, with object centres, at the Hang Mug recipe's
+        // floor (configs/hang_mug.yaml): the weighted means and masses agree
+        EncoderVariant{"part_centroids",
+                       [](PolicyConfig& c) {
+                         with_pose_points(c);
+                         c.encoder.object_centres = true;
+                         c.encoder.part_centroids = true;
+                         c.encoder.part_centroid_floor = 0.4f;
+                       },
+                       true},
+        // the object's yaw after the features (a twin-only diagnostic): condition, noise and
+        // sample agree
+        EncoderVariant{"privileged_yaw",
+                       [](PolicyConfig& c) { c.privileged = PrivilegedState::kObjectYaw; }, true}),
+    [](const ::testing::TestParamInfo<EncoderVariant>& i) { return std::string(i.param.name); });
 
 // Why the cpu preset scales xyz: at initialisation, an encoder reading metres barely tells a
 // scene from the same scene moved by 5 cm (relative change of the global feature), while
