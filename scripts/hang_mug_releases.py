@@ -3,7 +3,7 @@
 
     gendp eval --policy policies/hang_mug.safetensors --split train --episodes 50 \\
         --seed-start 100000 --threads 1 --traces 50 --out OUT
-    scripts/hang_mug_releases.py OUT [--episodes] [--oracle ORACLE_OUT]
+    scripts/hang_mug_releases.py OUT [--episodes] [--oracle ORACLE_OUT] [--grips 55,90]
 
 Per traced episode: the lift (the mug 3 cm above where it started), the release (the gripper
 width 5 mm above its smallest in the five steps after the lift), and whether the mug was in
@@ -16,7 +16,8 @@ the direction a branch passes through the handle) and the branch, both projected
 and taken as lines (0-90 degrees; the oracle hangs the mug at ~0), at the release and at the
 lift, and the grip at the lift (the TCP's x against the mug's x, 0-90 degrees: the oracle's
 grasp modes give 90 and 55; also against the mug's x before the grasp, the aim: a wrist blind
-to the mug's yaw lands a median 15 degrees from the nearest of them, half within 15). --episodes adds one line per traced episode. --oracle ORACLE_OUT (gendp collect --traces on
+to the mug's yaw lands a median 15 degrees from the nearest of them, half within 15; --grips
+90 for demonstrations made with gendp collect --grasp-mode 0, one grip: blind, a median 45). --episodes adds one line per traced episode. --oracle ORACLE_OUT (gendp collect --traces on
 the same seeds) compares the wrist: the TCP's yaw at the lift against the oracle's on the same
 seed, as lines (-90-90 degrees), summarised as the mean of cos(2 x difference) (1: the same
 yaw on every seed; ~0: unrelated) and how many are within 20 degrees (unrelated: ~22 %). The orientation columns
@@ -108,7 +109,7 @@ def compare_wrists(out, oracle):
           f"within 20 deg")
 
 
-def main(out, per_episode):
+def main(out, per_episode, oracle_grips=(55.0, 90.0)):
     files = sorted(glob.glob(f"{out}/traces/*.csv"))
     if not files:
         sys.exit(f"{out}/traces: no traces (run gendp eval with --traces N)")
@@ -160,23 +161,28 @@ def main(out, per_episode):
     if grips:
         # Within 10 degrees of one of the oracle's grips (55, 90), or not; and under 40 (the
         # jaw line within 50 degrees of the handle's direction, which no oracle grip is).
-        for label, test in (("like the oracle's (55 or 90 +- 10 deg)",
-                             lambda a: min(abs(a - 55), abs(a - 90)) <= 10),
-                            ("other", lambda a: min(abs(a - 55), abs(a - 90)) > 10),
+        def nearest(a):
+            return min(abs(a - g) for g in oracle_grips)
+        names = " or ".join(f"{g:g}" for g in oracle_grips)
+        for label, test in ((f"like the oracle's ({names} +- 10 deg)", lambda a: nearest(a) <= 10),
+                            ("other", lambda a: nearest(a) > 10),
                             ("under 40 deg", lambda a: a < 40)):
             sel = [g for g in grips if test(g[0])]
             print(f"  grips at the lift {label}: {len(sel)}, {sum(1 for g in sel if g[1])} of "
                   f"them ended hanging")
         # How near the oracle's grips, against grips that ignore the mug's yaw (uniform over
-        # 0-90 degrees: median 15 deg, a third within 10, half within 15).
+        # 0-90 degrees: for 55 and 90 a median 15 deg, half within 15; for 90 alone a median
+        # 45, a sixth within 15).
         # The aim: the same angle against the mug's x where it stood before the grasp (the
         # squeeze can turn the mug in the fingers, so the grip above is what holds it, the aim
         # what the wrist went for).
         for label, k in (("grips at the lift", 0), ("aim at the lift (against the mug at the start)", 2)):
-            near = sorted(min(abs(g[k] - 55), abs(g[k] - 90)) for g in grips)
-            print(f"  {label}, distance to the nearest oracle grip: median "
+            near = sorted(nearest(g[k]) for g in grips)
+            blind = ("median 15, half within 15" if len(oracle_grips) > 1 else
+                     "median 45, a sixth within 15")
+            print(f"  {label}, distance to the nearest oracle grip ({names}): median "
                   f"{statistics.median(near):.1f} deg, {sum(1 for d in near if d <= 15)} of "
-                  f"{len(near)} within 15 deg (blind to the yaw: median 15, half within 15)")
+                  f"{len(near)} within 15 deg (blind to the yaw: {blind})")
     if len(in_box) >= 2:
         for k, axis in enumerate("xyz"):
             lo, hi = quartiles([b[k] for b in in_box])
@@ -206,9 +212,19 @@ if __name__ == "__main__":
             sys.exit(__doc__)
         oracle_dir = argv[k + 1]
         del argv[k:k + 2]
+    grips = (55.0, 90.0)
+    if "--grips" in argv:
+        k = argv.index("--grips")
+        if k + 1 >= len(argv):
+            sys.exit(__doc__)
+        try:
+            grips = tuple(float(g) for g in argv[k + 1].split(","))
+        except ValueError:
+            sys.exit(f"--grips {argv[k + 1]}: expected degrees separated by commas, e.g. 55,90")
+        del argv[k:k + 2]
     args = [a for a in argv if a != "--episodes"]
     if len(args) != 1:
         sys.exit(__doc__)
-    main(args[0], "--episodes" in argv)
+    main(args[0], "--episodes" in argv, grips)
     if oracle_dir:
         compare_wrists(args[0], oracle_dir)
