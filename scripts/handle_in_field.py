@@ -37,6 +37,8 @@ OBJECT_POINTS = 3600  # N_total 4000 - N_gripper 400 (spec section 1.11)
 
 def read_npy_f32(path):
     b = open(path, "rb").read()
+    if b[:6] != b"\x93NUMPY":
+        sys.exit(f"{path}: not a .npy file")
     header_len = struct.unpack("<H", b[8:10])[0]
     header = b[10:10 + header_len].decode()
     if "'<f4'" not in header:

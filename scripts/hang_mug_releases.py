@@ -176,12 +176,12 @@ def main(out, per_episode, oracle_grips=(55.0, 90.0)):
         # The aim: the same angle against the mug's x where it stood before the grasp (the
         # squeeze can turn the mug in the fingers, so the grip above is what holds it, the aim
         # what the wrist went for).
+        # a blind wrist: the same distances for grips uniform over 0-90 degrees
+        grid = sorted(nearest(a / 100.0) for a in range(9001))
+        blind = (f"median {statistics.median(grid):.0f}, "
+                 f"{sum(1 for d in grid if d <= 15) / len(grid):.0%} within 15")
         for label, k in (("grips at the lift", 0), ("aim at the lift (against the mug at the start)", 2)):
             near = sorted(nearest(g[k]) for g in grips)
-            # a blind wrist: the same distances for grips uniform over 0-90 degrees
-            grid = sorted(nearest(a / 100.0) for a in range(9001))
-            blind = (f"median {statistics.median(grid):.0f}, "
-                     f"{sum(1 for d in grid if d <= 15) / len(grid):.0%} within 15")
             print(f"  {label}, distance to the nearest oracle grip ({names}): median "
                   f"{statistics.median(near):.1f} deg, {sum(1 for d in near if d <= 15)} of "
                   f"{len(near)} within 15 deg (blind to the yaw: {blind})")

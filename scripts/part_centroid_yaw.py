@@ -21,26 +21,18 @@ import argparse
 import glob
 import math
 import os
-import struct
 import sys
-from array import array
 
+from handle_in_field import read_npy_f32
 from hang_mug_releases import read_trace
 from sa1_centres import OBJECT_POINTS, first_frame
 
 
 def viz_frame(folder):
     """The (6, 4000) float32 field.npy that `gendp viz field-episode` writes, as channel rows."""
-    with open(os.path.join(folder, "field.npy"), "rb") as f:
-        data = f.read()
-    if data[:6] != b"\x93NUMPY":
-        sys.exit(f"{folder}/field.npy: not a .npy file")
-    header_len = struct.unpack("<H", data[8:10])[0]
-    header = data[10:10 + header_len].decode("latin1")
-    if "'<f4'" not in header or "(6, 4000)" not in header:
-        sys.exit(f"{folder}/field.npy: expected float32 (6, 4000), header {header.strip()}")
-    v = array("f")
-    v.frombytes(data[10 + header_len:10 + header_len + 6 * 4000 * 4])
+    v = read_npy_f32(os.path.join(folder, "field.npy"))
+    if len(v) != 6 * 4000:
+        sys.exit(f"{folder}/field.npy: expected float32 (6, 4000), got {len(v)} values")
     return [v[k * 4000:(k + 1) * 4000] for k in range(6)]
 
 

@@ -26,7 +26,16 @@ OracleRollout::OracleRollout(const std::string& task_name, const TaskConfig& con
       options_(options),
       task_(make_task(task_name, config)),
       cameras_(config.robot_urdf.empty() ? default_robot_urdf() : config.robot_urdf,
-               options.cameras, options.raster) {}
+               options.cameras, options.raster) {
+  if (options_.grasp_mode >= num_grasp_modes()) {
+    throw InitError("grasp mode " + std::to_string(options_.grasp_mode) + ": " + name_ +
+                    "'s oracle has modes 0-" + std::to_string(num_grasp_modes() - 1));
+  }
+}
+
+int OracleRollout::num_grasp_modes() const {
+  return name_ == "hang_mug" ? HangMugOracle::kNumGraspModes : InsertPencilOracle::kNumGraspModes;
+}
 
 OracleRollout::~OracleRollout() = default;
 
@@ -35,15 +44,9 @@ RolloutResult OracleRollout::run(std::uint64_t seed) {
   task.reset(seed);
   RolloutResult result;
   result.instance = task.randomization().instance;
-  const int modes =
-      name_ == "hang_mug" ? HangMugOracle::kNumGraspModes : InsertPencilOracle::kNumGraspModes;
-  if (options_.grasp_mode >= modes) {
-    throw InitError("grasp mode " + std::to_string(options_.grasp_mode) + ": " + name_ +
-                    "'s oracle has modes 0-" + std::to_string(modes - 1));
-  }
   result.grasp_mode = options_.grasp_mode >= 0
                           ? options_.grasp_mode
-                          : static_cast<int>(seed % static_cast<std::uint64_t>(modes));
+                          : static_cast<int>(seed % static_cast<std::uint64_t>(num_grasp_modes()));
   TaskOracle oracle = TaskOracle::start(task, result.grasp_mode);
 
   Episode& e = result.episode;

@@ -72,7 +72,7 @@ struct RolloutResult {
 
 class OracleRollout {
  public:
-  // InitError for an unknown task name or a bad config.
+  // InitError for an unknown task name, a bad config, or a grasp mode its oracle lacks.
   OracleRollout(const std::string& task_name, const TaskConfig& config,
                 const RolloutOptions& options = {});
   ~OracleRollout();
@@ -80,6 +80,8 @@ class OracleRollout {
   Task& task() { return *task_; }
 
  private:
+  int num_grasp_modes() const;  // the task's oracle's (seed % it when options_.grasp_mode < 0)
+
   std::string name_;
   RolloutOptions options_;
   std::unique_ptr<Task> task_;
