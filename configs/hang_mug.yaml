@@ -91,6 +91,10 @@ policy:
     # not 0.5: unseen mugs' handles light the handle channel only to 0.45-0.62.
     part_centroids: true
     part_centroid_floor: 0.4
+    # The unit xy vector from one channel's centroid to another's (channels 0 handle, 1 body,
+    # 2 rim; 1 -> 0 is the mug's yaw as (cos, sin)); -1 / -1 = off, as the bundled file.
+    part_direction_from: -1
+    part_direction_to: -1
   unet:
     down_dims: [64, 128, 256]
     kernel_size: 5

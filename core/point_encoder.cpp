@@ -1,6 +1,7 @@
 #include "core/point_encoder.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/init_error.h"
 #include "kernels/activations.h"
@@ -262,6 +263,19 @@ void PointEncoder::encode(const float* field, const FrameBuffers& b, float* out)
       parts[4 * s + 1] = static_cast<float>(sy * inv);
       parts[4 * s + 2] = static_cast<float>(sz * inv);
       parts[4 * s + 3] = static_cast<float>(w / (w + 1.0));
+    }
+    // Part direction (PointEncoderConfig::part_direction_from/_to): the unit xy vector between
+    // two of those centroids, scale-free, so read off the scaled means just written.
+    if (c.part_direction()) {
+      float* dir = parts + c.part_centroid_dim();
+      const float* from = parts + 4 * c.part_direction_from;
+      const float* to = parts + 4 * c.part_direction_to;
+      const double dx = static_cast<double>(to[0]) - from[0];
+      const double dy = static_cast<double>(to[1]) - from[1];
+      const double norm = std::sqrt(dx * dx + dy * dy);
+      const bool seen = from[3] > 0 && to[3] > 0 && norm > 0;
+      dir[0] = seen ? static_cast<float>(dx / norm) : 0.0f;
+      dir[1] = seen ? static_cast<float>(dy / norm) : 0.0f;
     }
   }
 }

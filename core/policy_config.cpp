@@ -111,6 +111,18 @@ void PolicyConfig::validate() const {
     bad("encoder.part_centroids needs object points (encoder.gripper_points = " +
         std::to_string(e.gripper_points) + " = encoder.num_points)");
   }
+  if (e.part_direction()) {
+    const int S = e.semantic_channels();
+    const std::string which =
+        "encoder.part_direction_from = " + std::to_string(e.part_direction_from) +
+        ", encoder.part_direction_to = " + std::to_string(e.part_direction_to);
+    if (!e.part_centroids) bad(which + " needs encoder.part_centroids: true");
+    if (e.part_direction_from < 0 || e.part_direction_from >= S || e.part_direction_to < 0 ||
+        e.part_direction_to >= S || e.part_direction_from == e.part_direction_to) {
+      bad(which + ": two different semantic channels in [0, " + std::to_string(S) +
+          "), or both -1 (off)");
+    }
+  }
   if (!(e.part_centroid_floor >= 0.0f && e.part_centroid_floor < 1.0f)) {
     bad("encoder.part_centroid_floor = " + float_text(e.part_centroid_floor) +
         " must be in [0, 1) (the channels are clamped cosine similarities)");
@@ -190,6 +202,10 @@ std::map<std::string, std::string> PolicyConfig::architecture_metadata() const {
     m[p + "encoder.gripper_points"] = std::to_string(encoder.gripper_points);
     m[p + "encoder.part_centroids"] = "true";
     m[p + "encoder.part_centroid_floor"] = float_text(encoder.part_centroid_floor);
+  }
+  if (encoder.part_direction()) {  // likewise
+    m[p + "encoder.part_direction_from"] = std::to_string(encoder.part_direction_from);
+    m[p + "encoder.part_direction_to"] = std::to_string(encoder.part_direction_to);
   }
   m[p + "unet.down_dims"] = join(unet.down_dims);
   m[p + "unet.kernel_size"] = std::to_string(unet.kernel_size);

@@ -57,13 +57,26 @@ struct PointEncoderConfig {
   // scripts/sa1_centres.py).
   bool part_centroids = false;
   float part_centroid_floor = 0.5f;
+  // Part direction (a deviation from spec §4; -1 / -1 = off, the published encoder). With
+  // part_centroids, the unit xy vector from channel part_direction_from's centroid to channel
+  // part_direction_to's, appended after the part centroids; (0, 0) when either channel is
+  // nowhere above the floor or the two centroids coincide in xy. For a mug, body (1) -> handle
+  // (0) is its yaw as (cos, sin), the quantity the privileged-yaw diagnostic was handed as
+  // twin state (results/experiments/hang_mug_privileged_yaw), here read off the field.
+  int part_direction_from = -1;
+  int part_direction_to = -1;
   int semantic_channels() const { return in_channels - 3; }
   int part_centroid_dim() const { return part_centroids ? 4 * semantic_channels() : 0; }
+  bool part_direction() const { return part_direction_from >= 0 || part_direction_to >= 0; }
+  int part_direction_dim() const { return part_direction() ? 2 : 0; }
   // Points SA1's FPS draws its centres from.
   int centre_points() const { return object_centres ? num_points - gripper_points : num_points; }
   // Features per frame: out_dim, then 3 per pose point (x, y, z of point 0 first), then 4 per
-  // semantic channel with part_centroids (x, y, z, W / (W + 1) of channel 0 first).
-  int feature_dim() const { return out_dim + 3 * pose_points + part_centroid_dim(); }
+  // semantic channel with part_centroids (x, y, z, W / (W + 1) of channel 0 first), then the
+  // part direction's x, y.
+  int feature_dim() const {
+    return out_dim + 3 * pose_points + part_centroid_dim() + part_direction_dim();
+  }
   // Index in the frame of pose point j < pose_points: the middle of the j-th of pose_points
   // equal slices of the gripper block.
   int pose_point_index(int j) const {

@@ -50,7 +50,8 @@ PolicyConfig parse_policy_config(const YAML::Node& node, const std::string& sour
   const YamlSection e = required_section(p, "encoder");
   e.allow_only({"num_points", "in_channels", "sa1", "sa2", "sa3_mlp", "head_hidden", "out_dim",
                 "ball_query_padding", "xyz_scale", "gripper_points", "pose_points",
-                "object_centres", "part_centroids", "part_centroid_floor"});
+                "object_centres", "part_centroids", "part_centroid_floor", "part_direction_from",
+                "part_direction_to"});
   required(e, "num_points", c.encoder.num_points);
   required(e, "in_channels", c.encoder.in_channels);
   read_sa(required_section(e, "sa1"), c.encoder.sa1);
@@ -64,6 +65,8 @@ PolicyConfig parse_policy_config(const YAML::Node& node, const std::string& sour
   if (e.has("object_centres")) e.get("object_centres", c.encoder.object_centres);  // default false
   if (e.has("part_centroids")) e.get("part_centroids", c.encoder.part_centroids);  // default false
   if (e.has("part_centroid_floor")) e.get("part_centroid_floor", c.encoder.part_centroid_floor);
+  if (e.has("part_direction_from")) e.get("part_direction_from", c.encoder.part_direction_from);
+  if (e.has("part_direction_to")) e.get("part_direction_to", c.encoder.part_direction_to);
   std::string padding;
   required(e, "ball_query_padding", padding);
   if (padding == "repeat_first") {

@@ -104,6 +104,26 @@ TEST(PolicyConfigYaml, ReadsPartCentroids) {
   }
 }
 
+TEST(PolicyConfigYaml, ReadsThePartDirection) {
+  YAML::Node root = YAML::LoadFile((kConfigs / "policy_cpu.yaml").string());
+  EXPECT_FALSE(parse_policy_config(root["policy"], "cpu.yaml").encoder.part_direction());
+  root["policy"]["encoder"]["in_channels"] = 6;
+  root["policy"]["encoder"]["part_centroids"] = true;
+  root["policy"]["encoder"]["part_direction_from"] = 1;
+  root["policy"]["encoder"]["part_direction_to"] = 0;
+  const PolicyConfig edited = parse_policy_config(root["policy"], "edited.yaml");
+  EXPECT_EQ(edited.encoder.part_direction_from, 1);
+  EXPECT_EQ(edited.encoder.part_direction_to, 0);
+  root["policy"]["encoder"]["part_direction_to"] = 3;  // only channels 0-2
+  try {
+    parse_policy_config(root["policy"], "edited.yaml");
+    ADD_FAILURE() << "a part direction to a channel the field lacks was accepted";
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("encoder.part_direction_to = 3"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(PolicyConfigYaml, ReadsObjectCentres) {
   YAML::Node root = YAML::LoadFile((kConfigs / "policy_cpu.yaml").string());
   EXPECT_FALSE(parse_policy_config(root["policy"], "cpu.yaml").encoder.object_centres);

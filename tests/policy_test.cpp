@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/init_error.h"
@@ -544,6 +545,64 @@ TEST_F(PolicyRuntime, PartCentroidsAreWhereTheChannelsRise) {
   floor.encoder.part_centroid_floor = 1.0f;
   EXPECT_NE(init_error_of([&] { floor.validate(); }).find("encoder.part_centroid_floor"),
             std::string::npos);
+}
+
+// Part direction (PointEncoderConfig::part_direction_from/_to): the unit xy vector from one
+// channel's centroid to another's, after the part centroids; (0, 0) when either channel is
+// nowhere above the floor. Asking for it without part centroids, from a channel to itself or
+// from a channel the field does not have is an init error naming the keys.
+TEST_F(PolicyRuntime, PartDirectionPointsFromOneCentroidToAnother) {
+  PolicyConfig c = small_config();
+  c.encoder.gripper_points = 100;
+  c.encoder.in_channels = 5;  // two semantic channels
+  c.encoder.part_centroids = true;
+  c.encoder.part_centroid_floor = 0.5f;
+  c.encoder.part_direction_from = 1;
+  c.encoder.part_direction_to = 0;
+  c.encoder.xyz_scale = 20;
+  EXPECT_EQ(c.encoder.feature_dim(), c.encoder.out_dim + 4 * 2 + 2);
+  EXPECT_EQ(c.architecture_metadata().at("gendp.policy.encoder.part_direction_from"), "1");
+  EXPECT_EQ(c.architecture_metadata().at("gendp.policy.encoder.part_direction_to"), "0");
+  EXPECT_FALSE(
+      small_config().architecture_metadata().count("gendp.policy.encoder.part_direction_from"));
+  load(c);
+  const int n = c.encoder.num_points;
+  const auto at = [n](int channel, int i) { return static_cast<std::size_t>(channel * n + i); };
+  for (auto& f : frames_data_) {
+    for (int s = 0; s < 2; ++s) {
+      for (int i = 0; i < n; ++i) f[at(3 + s, i)] = 0.0f;
+    }
+    f[at(3, 10)] = 0.9f;  // channel 0 at point 10 alone
+  }
+  // Frame 0: channel 1 at point 30 alone, so the direction is point 30 -> point 10 in xy.
+  frames_data_[0][at(4, 30)] = 0.8f;
+  PolicyData data(*model_);
+  ASSERT_TRUE(policy_step(*model_, data, frames_, 3, serial_).ok());
+  const auto dim = static_cast<std::size_t>(c.encoder.feature_dim());
+  const auto& x = frames_data_[0];
+  const double dx = x[at(0, 10)] - x[at(0, 30)], dy = x[at(1, 10)] - x[at(1, 30)];
+  ASSERT_GT(std::hypot(dx, dy), 1e-3) << "the test's two points must differ in xy";
+  const float* dir0 = data.global_cond().data() + c.encoder.out_dim + 8;
+  EXPECT_NEAR(dir0[0], dx / std::hypot(dx, dy), 1e-5);
+  EXPECT_NEAR(dir0[1], dy / std::hypot(dx, dy), 1e-5);
+  EXPECT_NEAR(std::hypot(dir0[0], dir0[1]), 1.0, 1e-5);
+  // Frame 1: channel 1 nowhere above the floor.
+  const float* dir1 = data.global_cond().data() + dim + c.encoder.out_dim + 8;
+  EXPECT_EQ(dir1[0], 0.0f);
+  EXPECT_EQ(dir1[1], 0.0f);
+
+  PolicyConfig no_centroids = c;
+  no_centroids.encoder.part_centroids = false;
+  EXPECT_NE(init_error_of([&] { no_centroids.validate(); }).find("needs encoder.part_centroids"),
+            std::string::npos);
+  for (const auto& [from, to] : {std::pair{0, 0}, std::pair{2, 0}, std::pair{1, -1}}) {
+    PolicyConfig bad = c;
+    bad.encoder.part_direction_from = from;
+    bad.encoder.part_direction_to = to;
+    EXPECT_NE(init_error_of([&] { bad.validate(); }).find("encoder.part_direction_from"),
+              std::string::npos)
+        << from << " -> " << to;
+  }
 }
 
 TEST_F(PolicyRuntime, NonFiniteObservationGivesAnErrorAndNoAction) {

@@ -128,6 +128,15 @@ torch::Tensor PointNet2EncoderImpl::forward(torch::Tensor fields) {
         torch::where(total > 0, weighted / total.clamp_min(1e-30f), torch::zeros_like(weighted)) *
         config_.xyz_scale;
     parts.push_back(torch::cat({mean, total / (total + 1)}, 2).reshape({xyz.size(0), -1}));
+    if (config_.part_direction()) {
+      // Part direction (PointEncoderConfig::part_direction_from/_to): (B, 2), unit xy.
+      auto d = mean.select(1, config_.part_direction_to).narrow(1, 0, 2) -
+               mean.select(1, config_.part_direction_from).narrow(1, 0, 2);  // (B, 2)
+      auto norm = d.norm(2, 1, true);                                        // (B, 1)
+      auto seen = (total.select(1, config_.part_direction_to) > 0) &
+                  (total.select(1, config_.part_direction_from) > 0) & (norm > 0);
+      parts.push_back(torch::where(seen, d / norm.clamp_min(1e-30f), torch::zeros_like(d)));
+    }
   }
   return parts.size() == 1 ? out : torch::cat(parts, 1);
 }

@@ -42,7 +42,7 @@ class PointNet2EncoderImpl : public torch::nn::Module {
  public:
   explicit PointNet2EncoderImpl(const PointEncoderConfig& config);
   // fields (B, in_channels, num_points), xyz rows first -> (B, feature_dim()): out_dim, then
-  // the pose points' xyz, then the part centroids.
+  // the pose points' xyz, then the part centroids, then the part direction.
   torch::Tensor forward(torch::Tensor fields);
 
   const PointEncoderConfig& config() const { return config_; }

@@ -224,6 +224,18 @@ INSTANTIATE_TEST_SUITE_P(
                          c.encoder.part_centroid_floor = 0.4f;
                        },
                        true},
+        // the part direction after three channels' centroids (body -> handle in Hang Mug)
+        EncoderVariant{"part_direction",
+                       [](PolicyConfig& c) {
+                         with_pose_points(c);
+                         c.encoder.object_centres = true;
+                         c.encoder.in_channels = 6;
+                         c.encoder.part_centroids = true;
+                         c.encoder.part_centroid_floor = 0.4f;
+                         c.encoder.part_direction_from = 1;
+                         c.encoder.part_direction_to = 0;
+                       },
+                       true},
         // the object's yaw after the features (a twin-only diagnostic): condition, noise and
         // sample agree
         EncoderVariant{"privileged_yaw",
