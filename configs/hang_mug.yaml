@@ -75,9 +75,10 @@ policy:
     # xyz x 20 before the MLPs (deviation from spec §4, which uses metres): in metres the
     # encoder's output hardly varied between scenes and the trained policy ignored them.
     xyz_scale: 20
-    # The bundled Hang Mug recipe adds three options to the published encoder (policy_config.h;
-    # results/experiments/hang_mug_part_centroids: on the around rig 36 % seen / 36 % unseen
-    # against 14 % / 10 % for the published encoder, paired p = 7e-5).
+    # The bundled Hang Mug recipe adds four options to the published encoder (policy_config.h;
+    # results/experiments/hang_mug_part_centroids: with the first three, on the around rig,
+    # 36 % seen / 36 % unseen against 14 % / 10 % for the published encoder, paired p = 7e-5;
+    # the part direction then 68 % / 58 %).
     # Proprioception from the cloud: the xyz of pose_points of the field's gripper_points
     # gripper points join the feature (0 / 0 = off, the published encoder).
     gripper_points: 400
@@ -92,9 +93,10 @@ policy:
     part_centroids: true
     part_centroid_floor: 0.4
     # The unit xy vector from one channel's centroid to another's (channels 0 handle, 1 body,
-    # 2 rim; 1 -> 0 is the mug's yaw as (cos, sin)); -1 / -1 = off, as the bundled file.
-    part_direction_from: -1
-    part_direction_to: -1
+    # 2 rim): body -> handle, the mug's yaw as (cos, sin), read off the field (-1 / -1 = off;
+    # results/experiments/hang_mug_part_direction: 68 % / 58 % against 36 % / 36 % without).
+    part_direction_from: 1
+    part_direction_to: 0
   unet:
     down_dims: [64, 128, 256]
     kernel_size: 5

@@ -20,19 +20,22 @@ TaskConfig hang_mug(std::vector<std::string> set) {
 }
 
 TEST(TaskConfig, PosePointsReadTheFieldsGripperPoints) {
-  // The bundled Hang Mug recipe: pose points of the 400-point gripper block, object centres
-  // and part centroids at floor 0.4 (configs/hang_mug.yaml).
+  // The bundled Hang Mug recipe: pose points of the 400-point gripper block, object centres,
+  // part centroids at floor 0.4 and the body -> handle direction (configs/hang_mug.yaml).
   const TaskConfig t = hang_mug({});
   EXPECT_EQ(t.policy.encoder.gripper_points, 400);
   EXPECT_EQ(t.policy.encoder.pose_points, 8);
   EXPECT_TRUE(t.policy.encoder.object_centres);
   EXPECT_TRUE(t.policy.encoder.part_centroids);
   EXPECT_FLOAT_EQ(t.policy.encoder.part_centroid_floor, 0.4f);
-  EXPECT_EQ(t.policy.encoder.feature_dim(), t.policy.encoder.out_dim + 8 * 3 + 3 * 4);
+  EXPECT_EQ(t.policy.encoder.part_direction_from, 1);  // body
+  EXPECT_EQ(t.policy.encoder.part_direction_to, 0);    // handle
+  EXPECT_EQ(t.policy.encoder.feature_dim(), t.policy.encoder.out_dim + 8 * 3 + 3 * 4 + 2);
   EXPECT_EQ(t.policy.encoder.pose_point_index(0), 4000 - 400 + 25);
   const TaskConfig published =
       hang_mug({"policy.encoder.gripper_points=0", "policy.encoder.pose_points=0",
-                "policy.encoder.object_centres=false", "policy.encoder.part_centroids=false"});
+                "policy.encoder.object_centres=false", "policy.encoder.part_centroids=false",
+                "policy.encoder.part_direction_from=-1", "policy.encoder.part_direction_to=-1"});
   EXPECT_EQ(published.policy.encoder.feature_dim(), published.policy.encoder.out_dim);
   try {
     hang_mug({"policy.encoder.gripper_points=100", "policy.encoder.pose_points=8"});
