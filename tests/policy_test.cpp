@@ -43,6 +43,18 @@ PolicyConfig small_config() {
   return test::small_policy_config();
 }
 
+// small_config with a 100-point gripper block and two semantic channels read as part
+// centroids above floor 0.5, xyz x 20.
+PolicyConfig two_part_config() {
+  PolicyConfig c = small_config();
+  c.encoder.gripper_points = 100;
+  c.encoder.in_channels = 5;  // two semantic channels
+  c.encoder.part_centroids = true;
+  c.encoder.part_centroid_floor = 0.5f;
+  c.encoder.xyz_scale = 20;
+  return c;
+}
+
 TEST(PolicyConfig, PresetsValidate) {
   EXPECT_NO_THROW(PolicyConfig::paper().validate());
   EXPECT_NO_THROW(PolicyConfig::cpu().validate());
@@ -500,12 +512,7 @@ TEST_F(PolicyRuntime, ObjectCentresIgnoreAGripperFarFromTheObjects) {
 // then W / (W + 1); a channel nowhere above the floor gives zeros, and the gripper block
 // counts for nothing however high its channels are. The metadata names the keys.
 TEST_F(PolicyRuntime, PartCentroidsAreWhereTheChannelsRise) {
-  PolicyConfig c = small_config();
-  c.encoder.gripper_points = 100;
-  c.encoder.in_channels = 5;  // two semantic channels
-  c.encoder.part_centroids = true;
-  c.encoder.part_centroid_floor = 0.5f;
-  c.encoder.xyz_scale = 20;
+  const PolicyConfig c = two_part_config();
   const int S = c.encoder.semantic_channels();
   ASSERT_GE(S, 2);
   EXPECT_EQ(c.encoder.feature_dim(), c.encoder.out_dim + 4 * S);
@@ -552,14 +559,9 @@ TEST_F(PolicyRuntime, PartCentroidsAreWhereTheChannelsRise) {
 // nowhere above the floor. Asking for it without part centroids, from a channel to itself or
 // from a channel the field does not have is an init error naming the keys.
 TEST_F(PolicyRuntime, PartDirectionPointsFromOneCentroidToAnother) {
-  PolicyConfig c = small_config();
-  c.encoder.gripper_points = 100;
-  c.encoder.in_channels = 5;  // two semantic channels
-  c.encoder.part_centroids = true;
-  c.encoder.part_centroid_floor = 0.5f;
+  PolicyConfig c = two_part_config();
   c.encoder.part_direction_from = 1;
   c.encoder.part_direction_to = 0;
-  c.encoder.xyz_scale = 20;
   EXPECT_EQ(c.encoder.feature_dim(), c.encoder.out_dim + 4 * 2 + 2);
   EXPECT_EQ(c.architecture_metadata().at("gendp.policy.encoder.part_direction_from"), "1");
   EXPECT_EQ(c.architecture_metadata().at("gendp.policy.encoder.part_direction_to"), "0");
