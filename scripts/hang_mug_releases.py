@@ -8,7 +8,8 @@
 Per traced episode: the lift (the mug 3 cm above where it started), the release (the gripper
 width 5 mm above its smallest in the five steps after the lift), and whether the mug was in
 the success criterion's box at the release (height in (0.1, 0.3) m, within 0.1 m in xy of the
-holder at the tree's origin, sim_bullet/task_hang_mug.h). Prints the counts, the spread
+holder at the tree's origin, sim_bullet/task_hang_mug.h). Prints the counts (the releases
+outside the box split at 0.2 m from the tree in xy: let go on the way, or at the tree), the spread
 (interquartile range) of the TCP position at the releases in the box, and for those that ended
 hanging and those that fell the median height of the mug's base and of the TCP above it, and
 how the mug was turned: the angle between the handle axis (mug y, MugKeyFrames::handle_axis:
@@ -34,6 +35,11 @@ HOLDER_XY = (0.05, 0.22)  # HangMugTask::kTreeX, kTreeY
 # The branch leaves the trunk along the tree's +x, rising 25 degrees (MugTreeParams); the tree
 # stands at yaw pi (kTreeYaw), so on the table the branch runs along the world x axis.
 BRANCH_YAW = math.pi
+
+
+# Outside-box releases farther than this from the holder in xy were let go on the way to the
+# tree (the mug dropped at or after the grasp), not at it.
+FAR_FROM_TREE_M = 0.2
 
 
 def rotate(q, v):
@@ -115,6 +121,7 @@ def main(out, per_episode, oracle_grips=(55.0, 90.0)):
         sys.exit(f"{out}/traces: no traces (run gendp eval with --traces N)")
     lifted = released = 0
     in_box = []  # (tcp x, y, z, succeeded at the end)
+    outside = []  # (xy distance from the holder, succeeded at the end) of releases outside it
     grips = []  # (grip angle at the lift, succeeded at the end) of every lifted mug
     for f in files:
         rows = read_trace(f)
@@ -148,6 +155,8 @@ def main(out, per_episode, oracle_grips=(55.0, 90.0)):
         if box:
             in_box.append((r["tcp_x"], r["tcp_y"], r["tcp_z"], ok, r["object_z"],
                            r["tcp_z"] - r["object_z"], turn))
+        else:
+            outside.append((d, ok))
         if per_episode:
             line = (f"  {name}: {'hung' if ok else 'fell'}, released at step {rel + 1} "
                     f"{'in' if box else 'outside'} the box")
@@ -158,6 +167,11 @@ def main(out, per_episode, oracle_grips=(55.0, 90.0)):
     print(f"{len(files)} traced episodes: {lifted} lifted the mug, {released} opened the gripper "
           f"after lifting it, {len(in_box)} of those with the mug in the criterion's box, "
           f"{sum(1 for b in in_box if b[3])} of which ended in success")
+    far = [o for o in outside if o[0] > FAR_FROM_TREE_M]
+    near = [o for o in outside if o[0] <= FAR_FROM_TREE_M]
+    print(f"  releases outside the box: {len(far)} more than {FAR_FROM_TREE_M:.1f} m from the "
+          f"tree in xy (let go on the way), {sum(1 for o in far if o[1])} of which ended in "
+          f"success; {len(near)} within it, {sum(1 for o in near if o[1])} of which ended in success")
     if grips:
         # Within 10 degrees of one of the oracle's grips (55, 90), or not; and under 40 (the
         # jaw line within 50 degrees of the handle's direction, which no oracle grip is).
