@@ -18,7 +18,7 @@ and taken as lines (0-90 degrees; the oracle hangs the mug at ~0), at the releas
 lift, and the grip at the lift (the TCP's x against the mug's x, 0-90 degrees: the oracle's
 grasp modes give 90 and 55; also against the mug's x before the grasp, the aim: a wrist blind
 to the mug's yaw lands a median 15 degrees from the nearest of them, half within 15; --grips
-90 for demonstrations made with gendp collect --grasp-mode 0, one grip: blind, a median 45). --episodes adds one line per traced episode. --oracle ORACLE_OUT (gendp collect --traces on
+90 for demonstrations made with gendp collect --grasp-mode 0, one grip: blind, a median 45). --episodes adds one line per traced episode (lift and release steps, the distance from the tree). --oracle ORACLE_OUT (gendp collect --traces on
 the same seeds) compares the wrist: the TCP's yaw at the lift against the oracle's on the same
 seed, as lines (-90-90 degrees), summarised as the mean of cos(2 x difference) (1: the same
 yaw on every seed; ~0: unrelated) and how many are within 20 degrees (unrelated: ~22 %). The orientation columns
@@ -159,7 +159,8 @@ def main(out, per_episode, oracle_grips=(55.0, 90.0)):
             outside.append((d, ok))
         if per_episode:
             line = (f"  {name}: {'hung' if ok else 'fell'}, released at step {rel + 1} "
-                    f"{'in' if box else 'outside'} the box")
+                    f"(lifted at {lift + 1}) {'in' if box else 'outside'} the box, "
+                    f"{d:.2f} m from the tree in xy")
             if turn:
                 line += (f"; handle {turn[0]:.0f} deg off the branch at the release, "
                          f"{turn[1]:.0f} at the lift; grip {turn[2]:.0f} deg")
