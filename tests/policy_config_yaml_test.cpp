@@ -33,16 +33,21 @@ TEST(PolicyConfigYaml, PresetFilesMatchThePresets) {
   EXPECT_EQ(loaded.threads, 2);
 }
 
-std::string error_for(const std::function<void(YAML::Node&)>& edit) {
-  YAML::Node root = YAML::LoadFile((kConfigs / "policy_cpu.yaml").string());
-  YAML::Node policy = root["policy"];
-  edit(policy);
+// The init error parsing this policy node gives, or "" when it parses.
+std::string parse_error(const YAML::Node& policy) {
   try {
     parse_policy_config(policy, "edited.yaml");
   } catch (const InitError& e) {
     return e.what();
   }
   return "";
+}
+
+std::string error_for(const std::function<void(YAML::Node&)>& edit) {
+  YAML::Node root = YAML::LoadFile((kConfigs / "policy_cpu.yaml").string());
+  YAML::Node policy = root["policy"];
+  edit(policy);
+  return parse_error(policy);
 }
 
 TEST(PolicyConfigYaml, ErrorsNameTheFileAndKey) {
@@ -95,13 +100,9 @@ TEST(PolicyConfigYaml, ReadsPartCentroids) {
   EXPECT_TRUE(edited.encoder.part_centroids);
   EXPECT_FLOAT_EQ(edited.encoder.part_centroid_floor, 0.3f);
   root["policy"]["encoder"]["part_centroid_floor"] = -0.1;
-  try {
-    parse_policy_config(root["policy"], "edited.yaml");
-    ADD_FAILURE() << "a negative part_centroid_floor was accepted";
-  } catch (const InitError& e) {
-    EXPECT_NE(std::string(e.what()).find("encoder.part_centroid_floor"), std::string::npos)
-        << e.what();
-  }
+  const std::string msg = parse_error(root["policy"]);
+  EXPECT_NE(msg.find("encoder.part_centroid_floor"), std::string::npos)
+      << "a negative part_centroid_floor: " << msg;
 }
 
 TEST(PolicyConfigYaml, ReadsThePartDirection) {
@@ -115,13 +116,9 @@ TEST(PolicyConfigYaml, ReadsThePartDirection) {
   EXPECT_EQ(edited.encoder.part_direction_from, 1);
   EXPECT_EQ(edited.encoder.part_direction_to, 0);
   root["policy"]["encoder"]["part_direction_to"] = 3;  // only channels 0-2
-  try {
-    parse_policy_config(root["policy"], "edited.yaml");
-    ADD_FAILURE() << "a part direction to a channel the field lacks was accepted";
-  } catch (const InitError& e) {
-    EXPECT_NE(std::string(e.what()).find("encoder.part_direction_to = 3"), std::string::npos)
-        << e.what();
-  }
+  const std::string msg = parse_error(root["policy"]);
+  EXPECT_NE(msg.find("encoder.part_direction_to = 3"), std::string::npos)
+      << "a part direction to a channel the field lacks: " << msg;
 }
 
 TEST(PolicyConfigYaml, ReadsObjectCentres) {
@@ -131,12 +128,9 @@ TEST(PolicyConfigYaml, ReadsObjectCentres) {
   root["policy"]["encoder"]["object_centres"] = true;
   EXPECT_TRUE(parse_policy_config(root["policy"], "edited.yaml").encoder.object_centres);
   root["policy"]["encoder"]["gripper_points"] = 0;  // nothing to leave out: validate() says so
-  try {
-    parse_policy_config(root["policy"], "edited.yaml");
-    ADD_FAILURE() << "object_centres without gripper points was accepted";
-  } catch (const InitError& e) {
-    EXPECT_NE(std::string(e.what()).find("encoder.object_centres"), std::string::npos) << e.what();
-  }
+  const std::string msg = parse_error(root["policy"]);
+  EXPECT_NE(msg.find("encoder.object_centres"), std::string::npos)
+      << "object_centres without gripper points: " << msg;
 }
 
 TEST(PolicyConfigYaml, ReadsThePosePoints) {
