@@ -1,6 +1,6 @@
 # Hang Mug in the twin: Ours (xyz + 3 mug-part channels).
-# gendp train --config configs/hang_mug.yaml --data data/hang_mug_around_demos --out runs/hang_mug
-# (demonstrations from gendp collect --camera-rig around: scripts/reproduce.sh)
+# gendp train --config configs/hang_mug.yaml --data data/hang_mug_around_m0_demos --out runs/hang_mug
+# (demonstrations from gendp collect --camera-rig around --grasp-mode 0: scripts/reproduce.sh)
 # Backbone: the SIMULATED twin-parts stand-in for DINOv2 (part labels rendered by the twin);
 # for real cameras set backbone.kind: dinov2 and make refs with gendp refs from-file.
 task: hang_mug
@@ -78,7 +78,7 @@ policy:
     # The bundled Hang Mug recipe adds four options to the published encoder (policy_config.h;
     # results/experiments/hang_mug_part_centroids: with the first three, on the around rig,
     # 36 % seen / 36 % unseen against 14 % / 10 % for the published encoder, paired p = 7e-5;
-    # the part direction then 68 % / 58 %).
+    # the part direction then 68 % / 58 %, and on one-grasp-mode demonstrations 80 % / 80 %).
     # Proprioception from the cloud: the xyz of pose_points of the field's gripper_points
     # gripper points join the feature (0 / 0 = off, the published encoder).
     gripper_points: 400

@@ -1,6 +1,6 @@
 # Hang Mug in the twin: Ours w/o semantics (xyz only; the ablation of
 # the seed's Table 2). Same data, policy sizes and training as configs/hang_mug.yaml.
-# gendp train --config configs/hang_mug_no_semantics.yaml --data data/hang_mug_around_demos --out runs/hang_mug_no_semantics
+# gendp train --config configs/hang_mug_no_semantics.yaml --data data/hang_mug_around_m0_demos --out runs/hang_mug_no_semantics
 task: hang_mug
 field:
   semantics: false        # S = 0: the field is xyz only

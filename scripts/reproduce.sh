@@ -35,7 +35,12 @@ declare -A DEMOS=([hang_mug]=200 [insert_pencil]=100)   # spec §7 / Table 1
 # front rig a handle turned away is hidden; results/experiments/hang_mug_camera_rig). The rig
 # goes into each file's provenance and the policy file; eval renders with it.
 declare -A RIG=([hang_mug]=around [insert_pencil]=front)
-declare -A DATA=([hang_mug]=data/hang_mug_around [insert_pencil]=data/insert_pencil)
+# Hang Mug's oracle grips the rim opposite the handle on every seed (--grasp-mode 0; the
+# default draws one of three grips per seed): one grip per mug pose is what the policy can
+# learn from 200 demonstrations (80 % / 80 % against 68 % / 58 % with three,
+# results/experiments/hang_mug_part_direction/).
+declare -A GRASP=([hang_mug]="--grasp-mode 0" [insert_pencil]="")
+declare -A DATA=([hang_mug]=data/hang_mug_around_m0 [insert_pencil]=data/insert_pencil)
 
 stamp() { date -u +%FT%TZ; }
 timed() {  # timed <label> <command...>: runs it and appends the wall time to the stage log
@@ -53,7 +58,7 @@ for task in $TASKS; do
   if [ "$have" -lt "$want" ]; then
     # The oracle succeeds ~95-100 %: collect a margin of seeds, keep the first $want files.
     timed collect "$GENDP" collect --task "$task" --split train --episodes $((want + want / 10 + 5)) \
-      --seed-start 0 --camera-rig "${RIG[$task]}" --out "$data"
+      --seed-start 0 --camera-rig "${RIG[$task]}" ${GRASP[$task]} --out "$data"
   fi
   # Exactly the first $want successful seeds form the dataset.
   mkdir -p "${data}_demos"

@@ -284,8 +284,8 @@ void register_collect_command(CLI::App& app) {
          "if the policy does not hold it (recovery labels for the approach and grasp)")
       ->excludes(delay);
   cmd->add_option("--grasp-mode", args->grasp_mode,
-                  "the oracle's grasp mode for every seed (0-2); -1 (default) draws it per seed "
-                  "as seed % 3, as the bundled demonstrations were made")
+                  "the oracle's grasp mode for every seed (0-2; the bundled Hang Mug policy's "
+                  "demonstrations: 0); -1 (default) draws it per seed as seed % 3")
       ->check(CLI::Range(-1, 2));
   cmd->add_option("--threads", args->threads,
                   "with --takeover-policy: policy threads (default: the policy config's)");
