@@ -14,29 +14,26 @@ failures. Rows: the episode, the mug's yaw at the start, the unwrapped TCP yaw a
 (object 3 cm up) and its extreme over the episode, the IK misses, the outcome.
 """
 import argparse
-import csv
 import glob
 import json
 import math
 import os
 import sys
 
-
-def yaw_of_x(qx, qy, qz, qw):
-    """Direction on the table (degrees) of the body's x axis, from its quaternion."""
-    x = 1 - 2 * (qy * qy + qz * qz)
-    y = 2 * (qx * qy + qw * qz)
-    return math.degrees(math.atan2(y, x))
+# The trace reader, the lift and a body axis's direction on the table, as the release analysis
+# has them (run as a script, its folder is on the path).
+from hang_mug_releases import axis_yaw, lift_index, read_trace
 
 
-def read(path):
-    return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(path))]
+def yaw_of_x(row, prefix):
+    """Direction on the table (degrees) of the body's x axis."""
+    return math.degrees(axis_yaw(row, prefix, (1.0, 0.0, 0.0)))
 
 
 def unwrapped_tcp_yaw(rows):
     out, prev, acc = [], None, 0.0
     for r in rows:
-        y = yaw_of_x(r["tcp_qx"], r["tcp_qy"], r["tcp_qz"], r["tcp_qw"])
+        y = yaw_of_x(r, "tcp")
         acc = y if prev is None else acc + (y - prev + 180.0) % 360.0 - 180.0
         prev = y
         out.append(acc)
@@ -59,20 +56,18 @@ def main():
     wound = []  # (wound past the limit, success, ik misses)
     bands = {}  # 30-degree band of the mug's starting yaw -> [episodes, successes]
     for f in files:
-        rows = read(f)
+        rows = read_trace(f)
         if "tcp_qw" not in rows[0]:
             sys.exit(f"{f}: no orientation columns (traces before d018bef)")
         seed = int(os.path.basename(f)[len("episode_"):-len(".csv")])
         yaw = unwrapped_tcp_yaw(rows)
         extreme = max(yaw, key=abs)
-        z0 = rows[0]["object_z"]
-        lift = next((i for i, r in enumerate(rows) if r["object_z"] > z0 + 0.03), None)
+        lift = lift_index(rows)
         run = runs.get(seed, {})
         ok = rows[-1]["success"] > 0
         misses = run.get("ik_misses", -1)
         wound.append((abs(extreme) > a.limit_deg, ok, misses))
-        mug = yaw_of_x(rows[0]["object_qx"], rows[0]["object_qy"], rows[0]["object_qz"],
-                       rows[0]["object_qw"])
+        mug = yaw_of_x(rows[0], "object")
         band = bands.setdefault(int((mug + 180.0) // 30.0) * 30 - 180, [0, 0])
         band[0] += 1
         band[1] += ok
