@@ -27,14 +27,12 @@ OracleRollout::OracleRollout(const std::string& task_name, const TaskConfig& con
       task_(make_task(task_name, config)),
       cameras_(config.robot_urdf.empty() ? default_robot_urdf() : config.robot_urdf,
                options.cameras, options.raster) {
-  if (options_.grasp_mode >= num_grasp_modes()) {
-    throw InitError("grasp mode " + std::to_string(options_.grasp_mode) + ": " + name_ +
-                    "'s oracle has modes 0-" + std::to_string(num_grasp_modes() - 1));
-  }
+  if (options_.grasp_mode >= 0)
+    TaskOracle::check_grasp_mode(name_, options_.grasp_mode, "grasp mode");
 }
 
 int OracleRollout::num_grasp_modes() const {
-  return name_ == "hang_mug" ? HangMugOracle::kNumGraspModes : InsertPencilOracle::kNumGraspModes;
+  return TaskOracle::num_grasp_modes(name_);
 }
 
 OracleRollout::~OracleRollout() = default;

@@ -65,6 +65,8 @@ PolicyRollout::PolicyRollout(const std::string& task_name, const TaskConfig& tas
   }
   set_oracle_takeover(options_.oracle_takeover);
   set_oracle_takeover_at_step(options_.oracle_takeover_at_step);
+  TaskOracle::check_grasp_mode(task_name, options_.takeover_grasp_mode,
+                               "eval: takeover grasp mode");
   if (options_.video_view >= static_cast<int>(cameras_.cameras().size())) {
     throw InitError("eval: video view " + std::to_string(options_.video_view) + " out of range");
   }
@@ -170,7 +172,8 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
   // first lifts it to its own lift height (0.12 m).
   auto take_over = [&](int t) {
     const double rise = task.scene().pose(task.objects().front().second).position[2] - object_z0;
-    oracle = TaskOracle::take_over(task, lift_step < 0 ? std::max(0.0, 0.12 - rise) : 0.0);
+    oracle = TaskOracle::take_over(task, lift_step < 0 ? std::max(0.0, 0.12 - rise) : 0.0,
+                                   options_.takeover_grasp_mode);
     ep.takeover_step = t;
     if (options_.record_takeover) {
       cameras_.begin_recording(ep.demo);

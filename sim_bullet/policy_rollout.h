@@ -54,6 +54,10 @@ struct PolicyRolloutOptions {
   // (take_over_grasping). Recovery data for the approach and the grasp, which a takeover
   // after the lift never labels. -1 = never.
   int oracle_takeover_at_step = -1;
+  // The grasp mode of a takeover's oracle (TaskOracle::take_over): -1 = the one nearest the
+  // hand; >= 0 = that mode, as the demonstrations a policy was trained on (gendp collect
+  // --grasp-mode), so that recovery data grasps and hangs as they do.
+  int takeover_grasp_mode = -1;
   // With a takeover, record the frames from it on as a demonstration (PolicyEpisode::demo,
   // the authors' layout, the oracle's commands as the actions), ending where the oracle is
   // done as its own demonstrations do: DAgger-style recovery data from the states the policy

@@ -7,10 +7,12 @@
 #include <string>
 #include <utility>
 
+#include "core/init_error.h"
 #include "sim_bullet/oracle_hang_mug.h"
 #include "sim_bullet/oracle_insert_pencil.h"
 #include "sim_bullet/task_hang_mug.h"
 #include "sim_bullet/task_insert_pencil.h"
+#include "sim_bullet/task_oracle.h"
 
 namespace gendp::sim {
 namespace {
@@ -197,6 +199,37 @@ TEST(Oracle, HangMugTakeOverGraspingGraspsAndHangs) {
       EXPECT_TRUE(second.finished()) << "seed " << seed << " descent " << in_descent;
       EXPECT_TRUE(task.success()) << "seed " << seed << " descent " << in_descent;
     }
+  }
+}
+
+// A takeover in a fixed grasp mode (recovery data for a policy trained on one mode's
+// demonstrations): the hand is above mode 1's rim point, yet the oracle re-grasps in mode 0,
+// as those demonstrations do, and hangs the mug; read off the hand (-1) it takes mode 1.
+TEST(Oracle, HangMugTakeOverInAFixedGraspMode) {
+  TaskConfig cfg;
+  HangMugTask task(cfg);
+  for (const int mode : {-1, 0}) {
+    task.reset(100);
+    HangMugOracle first(task, 1);
+    while (!task.done() && std::string(first.phase_name()) != "descend")
+      task.step(first.next_action());
+    ASSERT_EQ(HangMugOracle::grasp_mode_in_hand(task), 1);
+    TaskOracle second = TaskOracle::take_over(task, 0.0, mode);
+    ASSERT_TRUE(second.hang);
+    EXPECT_EQ(second.hang->grasp_mode(), mode < 0 ? 1 : 0);
+    // Mode 1's rim point is not above mode 0's: the fixed-mode oracle goes round via the
+    // pre-grasp pose, the other descends straight on.
+    EXPECT_STREQ(second.phase_name(), mode < 0 ? "descend" : "pre_grasp");
+    while (!task.done() && !second.finished()) task.step(second.next());
+    EXPECT_TRUE(task.success()) << "mode " << mode;
+  }
+  try {
+    TaskOracle::take_over(task, 0.0, 3);
+    FAIL() << "expected an InitError";
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("grasp mode 3: hang_mug's oracle has modes 0-2"),
+              std::string::npos)
+        << e.what();
   }
 }
 

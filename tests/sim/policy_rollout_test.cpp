@@ -116,5 +116,27 @@ TEST(PolicyRollout, PolicyThatDoesNotFitTheFieldIsAnInitError) {
   }
 }
 
+// The takeover's grasp mode (gendp collect --takeover-policy --grasp-mode) is checked against
+// the task's oracle when the rollout is built, not when the oracle first takes the arm.
+TEST(PolicyRollout, TakeoverGraspModeTheOracleLacksIsAnInitError) {
+  Fixture f;
+  SerialExecutor serial;
+  PolicyRolloutOptions opt;
+  opt.takeover_grasp_mode = 3;
+  try {
+    PolicyRollout r("insert_pencil", short_task(), *f.model, xyz_pipeline(), nullptr, {}, serial,
+                    opt);
+    FAIL() << "expected an InitError";
+  } catch (const InitError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("takeover grasp mode 3: insert_pencil's oracle has modes 0-2"),
+        std::string::npos)
+        << e.what();
+  }
+  opt.takeover_grasp_mode = 2;
+  EXPECT_NO_THROW(PolicyRollout("insert_pencil", short_task(), *f.model, xyz_pipeline(), nullptr,
+                                {}, serial, opt));
+}
+
 }  // namespace
 }  // namespace gendp::sim

@@ -110,6 +110,9 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
   twin.robot_urdf = tc.field.robot.urdf;
   sim::PolicyRolloutOptions opt;
   opt.record_takeover = true;
+  // --grasp-mode K: the oracle grasps and hangs / inserts in mode K, as the policy's own
+  // demonstrations did, whatever grip the policy took (-1: the mode nearest the hand).
+  opt.takeover_grasp_mode = a.grasp_mode;
   // The takeover policy sees the cameras it was trained with; the oracle's part is recorded
   // with them too.
   const std::string camera_rig =
@@ -142,7 +145,8 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
       ep.demo.provenance = sim::demo_provenance(
           a.task, twin, seed,
           "policy " + a.takeover_policy + " drove the arm, the oracle took over at episode step " +
-              std::to_string(ep.takeover_step) + " (recorded from there)",
+              std::to_string(ep.takeover_step) + " (recorded from there)" +
+              (a.grasp_mode >= 0 ? ", oracle grasp mode " + std::to_string(a.grasp_mode) : ""),
           camera_rig);
       write_episode(episode_path(a.out, static_cast<std::int64_t>(seed)), ep.demo);
       frames += ep.demo.frames;
@@ -285,7 +289,8 @@ void register_collect_command(CLI::App& app) {
       ->excludes(delay);
   cmd->add_option("--grasp-mode", args->grasp_mode,
                   "the oracle's grasp mode for every seed (0-2; the bundled Hang Mug policy's "
-                  "demonstrations: 0); -1 (default) draws it per seed as seed % 3")
+                  "demonstrations: 0); -1 (default) draws it per seed as seed % 3. With "
+                  "--takeover-policy: the taking-over oracle's mode (-1: the one nearest the hand)")
       ->check(CLI::Range(-1, 2));
   cmd->add_option("--threads", args->threads,
                   "with --takeover-policy: policy threads (default: the policy config's)");
