@@ -27,8 +27,7 @@ OracleRollout::OracleRollout(const std::string& task_name, const TaskConfig& con
       task_(make_task(task_name, config)),
       cameras_(config.robot_urdf.empty() ? default_robot_urdf() : config.robot_urdf,
                options.cameras, options.raster) {
-  if (options_.grasp_mode >= 0)
-    TaskOracle::check_grasp_mode(name_, options_.grasp_mode, "grasp mode");
+  TaskOracle::check_grasp_mode(name_, options_.grasp_mode, "grasp mode");
 }
 
 int OracleRollout::num_grasp_modes() const {

@@ -35,10 +35,10 @@ TaskOracle TaskOracle::start(Task& task, int mode) {
 }
 
 TaskOracle TaskOracle::take_over(Task& task, double lift_m, int mode) {
+  check_grasp_mode(task.name(), mode, "sim::TaskOracle: grasp mode");
   const bool held = task.robot().grasp_engaged();
   TaskOracle o;
   if (auto* hang = dynamic_cast<HangMugTask*>(&task)) {
-    check_grasp_mode(task.name(), mode, "sim::TaskOracle: grasp mode");
     o.hang = std::make_unique<HangMugOracle>(
         *hang, mode >= 0 ? mode : HangMugOracle::grasp_mode_in_hand(*hang));
     if (held) {
@@ -47,7 +47,6 @@ TaskOracle TaskOracle::take_over(Task& task, double lift_m, int mode) {
       o.hang->take_over_grasping();
     }
   } else if (auto* pencil = dynamic_cast<InsertPencilTask*>(&task)) {
-    check_grasp_mode(task.name(), mode, "sim::TaskOracle: grasp mode");
     o.pencil = std::make_unique<InsertPencilOracle>(
         *pencil, mode >= 0 ? mode : InsertPencilOracle::grasp_mode_in_hand(*pencil));
     if (held) {
