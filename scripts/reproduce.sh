@@ -40,7 +40,10 @@ declare -A RIG=([hang_mug]=around [insert_pencil]=front)
 # learn from 200 demonstrations (80 % / 80 % against 68 % / 58 % with three,
 # results/experiments/hang_mug_part_direction/).
 declare -A GRASP=([hang_mug]="--grasp-mode 0" [insert_pencil]="")
-declare -A DATA=([hang_mug]=data/hang_mug_around_m0 [insert_pencil]=data/insert_pencil)
+# Hang Mug's demonstrations and evaluations draw the mug's yaw from the task's default, the
+# authors' 90-degree window (sim_bullet/task_hang_mug.h); the folder name says so, so that
+# full-circle demonstrations from before 2026-12-24 are not picked up.
+declare -A DATA=([hang_mug]=data/hang_mug_window [insert_pencil]=data/insert_pencil)
 
 stamp() { date -u +%FT%TZ; }
 timed() {  # timed <label> <command...>: runs it and appends the wall time to the stage log

@@ -73,6 +73,7 @@ def main(folder, readme):
     newest = max((revision(r) for r in evals.values()), default=1)
     older = set()  # revisions of cells measured on an older twin than the newest
     fixtures = set()  # (split, fixture); eval.json files before --fixture swapped it on test
+    yaws = {}  # task -> the object yaw ranges its cells were measured on
     for suffix, label in VARIANTS:
         cells, any_cells = [], []
         for task, _ in TASKS:
@@ -88,6 +89,8 @@ def main(folder, readme):
                 if r:
                     backbones.add(r["backbone"])
                     fixtures.add((split, r.get("fixture", split)))
+                    # eval.json files before gendp eval --object-yaw drew from the full circle.
+                    yaws.setdefault(task, set()).add(r.get("object_yaw_range", "[-180, 180) deg"))
                     lat = r["latency"]
                     latency.append((f"{task}{suffix}_{split}", lat["fields_per_frame"]["p50_ms"],
                                     lat["policy_step"]["p50_ms"], lat["policy_step"]["p99_ms"],
@@ -117,6 +120,10 @@ def main(folder, readme):
     out.append("Seen = train instances, seeds 100000+; unseen = test instances, seeds 200000+ "
                "(demonstrations: seeds from 0); " + fixture_text + ". Backbone: "
                + (", ".join(sorted(backbones)) if backbones else "-")
+               + ". Object yaw at reset: "
+               + "; ".join(f"{name} {' and '.join(sorted(yaws[task]))}"
+                           for task, name in TASKS if task in yaws)
+               + " (`gendp eval --object-yaw`; Hang Mug's default is the authors' 90-degree window)"
                + ". Twin results are simulated; the paper's rows are the authors' SAPIEN numbers.")
     if older:
         out.append("")

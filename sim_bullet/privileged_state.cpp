@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "core/init_error.h"
+#include "sim_bullet/demo_provenance.h"
 
 namespace gendp::sim {
 namespace {
@@ -34,6 +35,7 @@ TaskRandomization randomization_of_provenance(const std::string& provenance,
   TaskConfig config;
   config.split = field_of(provenance, "split");
   config.fixture = field_of(provenance, "fixture");
+  config.object_yaw = provenance_names_a_yaw_window(provenance) ? "default" : "full";
   char* end = nullptr;
   const unsigned long long s = seed.empty() ? 0 : std::strtoull(seed.c_str(), &end, 10);
   if (provenance.rfind(head, 0) != 0 || task.empty() || config.split.empty() ||

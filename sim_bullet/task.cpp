@@ -36,6 +36,10 @@ void TaskConfig::validate() const {
     throw InitError("sim::TaskConfig: physics_hz must be a multiple of 50 and >= 240, got " +
                     std::to_string(physics_hz));
   }
+  if (object_yaw != "default" && object_yaw != "full") {
+    throw InitError("sim::TaskConfig: object_yaw must be 'default' or 'full', got '" + object_yaw +
+                    "'");
+  }
   if (max_steps < 1) {
     throw InitError("sim::TaskConfig: max_steps must be >= 1, got " + std::to_string(max_steps));
   }
@@ -66,6 +70,24 @@ BodyPose Task::base_pose() const {
   return p;
 }
 
+bool YawRange::full_circle() const {
+  return max - min >= 2 * kPi - 1e-12;
+}
+
+std::string YawRange::text() const {
+  const double deg = 180.0 / kPi;
+  return "[" + std::to_string(std::lround(min * deg)) + ", " +
+         std::to_string(std::lround(max * deg)) + ") deg";
+}
+
+YawRange Task::default_yaw_range() const {
+  return {-kPi, kPi};
+}
+
+YawRange Task::yaw_range() const {
+  return config_.object_yaw == "full" ? YawRange{-kPi, kPi} : default_yaw_range();
+}
+
 std::vector<double> Task::home_configuration() const {
   return {0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398};
 }
@@ -92,7 +114,10 @@ void Task::reset(std::uint64_t seed, const std::string& instance) {
   }
   const SpawnArea area = spawn_area();
   r.object_xy = {uniform(rng, area.x_min, area.x_max), uniform(rng, area.y_min, area.y_max)};
-  r.object_yaw = uniform(rng, -kPi, kPi);
+  const YawRange yaw = yaw_range();
+  r.object_yaw = uniform(rng, yaw.min, yaw.max);
+  if (r.object_yaw >= kPi) r.object_yaw -= 2 * kPi;  // a window across +-pi, wrapped
+  if (r.object_yaw < -kPi) r.object_yaw += 2 * kPi;
   const double az = uniform(rng, -kPi, kPi), el = uniform(rng, 0.6, 1.3);
   r.render.light_direction = {-std::cos(el) * std::cos(az), -std::cos(el) * std::sin(az),
                               -std::sin(el)};

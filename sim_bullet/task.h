@@ -9,7 +9,9 @@
 // PD at the physics rate) and advances 0.1 s of physics.
 //
 // Per-seed randomisation (documented ranges, see TaskRandomization): object position over
-// the task's area (>= 20 x 20 cm), yaw uniform over [-pi, pi), the instance when the caller
+// the task's area (>= 20 x 20 cm), yaw uniform over the task's yaw range (Task::yaw_range:
+// Hang Mug a 90-degree window as in the authors' simulation, Insert Pencil [-pi, pi); with
+// TaskConfig::object_yaw "full" every task draws from [-pi, pi)), the instance when the caller
 // passes an empty instance id (uniform over the split), and lighting / colour jitter for the
 // renderer. All draws come from one std::mt19937_64 seeded with the seed, in a fixed order.
 //
@@ -45,6 +47,10 @@ struct TaskConfig {
   // The assist holds a long object as the pads' squeeze turns it (RobotBody): on from twin
   // revision 3; off only to show what it fixes (tests).
   bool grasp_assist_aligns = true;
+  // The object's yaw at reset: "default" draws from the task's range (Task::yaw_range), "full"
+  // from [-pi, pi) for every task (Hang Mug's only range before 2026-12-24; a harder protocol
+  // than the authors'). Same seed, same draws either way: only the yaw's range differs.
+  std::string object_yaw = "default";
   void validate() const;  // InitError naming the field
 };
 
@@ -70,11 +76,23 @@ struct SpawnArea {
   double x_min, x_max, y_min, y_max;
 };
 
+// Range of the manipulated object's yaw at reset, rad: uniform over [min, max), then wrapped
+// into [-pi, pi) (TaskRandomization::object_yaw).
+struct YawRange {
+  double min, max;
+  bool full_circle() const;  // max - min covers 2 pi
+  std::string text() const;  // "[135, 225) deg"
+};
+
 class Task {
  public:
   virtual ~Task();
   virtual const char* name() const = 0;
   virtual SpawnArea spawn_area() const = 0;
+  // The task's own yaw range (TaskConfig::object_yaw "default"); [-pi, pi) unless a task says.
+  virtual YawRange default_yaw_range() const;
+  // The range reset draws from under config().object_yaw.
+  YawRange yaw_range() const;
   virtual std::vector<std::string> instances(const std::string& split) const = 0;
 
   // Rebuilds the episode. An empty instance id draws one from config().split.

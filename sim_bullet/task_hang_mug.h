@@ -6,8 +6,17 @@
 // pose, as the authors' simulation measures it) is < 0.1 m.
 //
 // Randomisation (per seed, see Task): mug bottom centre uniform over x in [-0.15, 0.07],
-// y in [-0.30, -0.08] (22 x 22 cm), yaw uniform in [-pi, pi), mug instance uniform over the
-// split (train: mug_train_00..07, test: mug_test_00..03); the tree is mug_tree_<split>_00.
+// y in [-0.30, -0.08] (22 x 22 cm), yaw uniform in [3 pi / 4, 5 pi / 4) (the handle, +x in the
+// mug frame, towards the robot's base +-45 degrees; TaskConfig::object_yaw "full": [-pi, pi)),
+// mug instance uniform over the split (train: mug_train_00..07, test: mug_test_00..03); the
+// tree is mug_tree_<split>_00.
+//
+// The yaw window is the authors' protocol: their simulation (GenDP's sapien_env hang_mug_env.py)
+// draws each mug's yaw from a 90-degree range, set per mug (e.g. [0.75 pi, 1.25 pi)). Where
+// their window points the handle is not known here; towards the robot is the guess if their
+// meshes, like these, have the handle on +x and their robot stands at -x as this one does.
+// The hang needs a quarter turn of the mug +-45 degrees, never the half turn whose two ways
+// round end in the same hand pose (README, "Hang Mug's yaw window").
 #include <Eigen/Geometry>
 
 #include "sim_bullet/object_catalog.h"
@@ -20,6 +29,9 @@ class HangMugTask : public Task {
   explicit HangMugTask(const TaskConfig& config);
   const char* name() const override { return "hang_mug"; }
   SpawnArea spawn_area() const override { return {-0.15, 0.07, -0.30, -0.08}; }
+  YawRange default_yaw_range() const override {
+    return {0.75 * 3.14159265358979323846, 1.25 * 3.14159265358979323846};
+  }
   std::vector<std::string> instances(const std::string& split) const override;
   bool success() const override;
   std::vector<std::pair<const ObjectInstance*, ObjectId>> objects() const override {

@@ -74,6 +74,23 @@ TEST(DemoProvenance, NamesAligningPadsTurnedOff) {
       << off;
 }
 
+// A Hang Mug demonstration says when its yaw came from the task's window; one drawn from the
+// full circle (every file before the window, and TaskConfig::object_yaw "full") says nothing.
+TEST(DemoProvenance, NamesHangMugsYawWindow) {
+  TaskConfig cfg;
+  const std::string window = demo_provenance("hang_mug", cfg, 3, "oracle grasp mode 0");
+  EXPECT_NE(window.find("seed 3; object yaw in [135, 225) deg; oracle grasp mode 0"),
+            std::string::npos)
+      << window;
+  EXPECT_TRUE(provenance_names_a_yaw_window(window));
+  cfg.object_yaw = "full";
+  const std::string full = demo_provenance("hang_mug", cfg, 3, "oracle grasp mode 0");
+  EXPECT_EQ(full.find("object yaw"), std::string::npos) << full;
+  EXPECT_FALSE(provenance_names_a_yaw_window(full));
+  const std::string pencil = demo_provenance("insert_pencil", TaskConfig{}, 3, "oracle");
+  EXPECT_EQ(pencil.find("object yaw"), std::string::npos) << pencil;
+}
+
 // A demonstration made with another rig than the default records the rig's cameras and
 // says which rig it was; the default rig's provenance is the one above, unchanged.
 TEST(OracleRollout, AroundRigIsRecordedInTheViewsAndTheProvenance) {

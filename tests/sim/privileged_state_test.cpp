@@ -28,6 +28,9 @@ TEST(PrivilegedState, ProvenanceGivesTheResetsDraw) {
       TaskConfig config;
       config.split = split;
       config.fixture = "test";
+      // Hang Mug's yaw window on the test split, the full circle on the train split: the
+      // provenance tells them apart (demo_provenance's yaw clause).
+      config.object_yaw = std::string(split) == "train" ? "full" : "default";
       const std::uint64_t seed = 200017;
       auto t = make_task(task, config);
       t->reset(seed);

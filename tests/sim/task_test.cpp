@@ -97,8 +97,9 @@ TEST(Task, FixtureIsTheTrainOneUnlessAskedOtherwise) {
 }
 
 // The randomisation draws exactly what the documentation promises.
-void check_ranges(const std::string& name) {
-  auto task = make_task(name);
+void check_ranges(const std::string& name, const TaskConfig& cfg = {}) {
+  auto task = make_task(name, cfg);
+  const YawRange yaw = task->yaw_range();
   const SpawnArea area = task->spawn_area();
   EXPECT_GE(area.x_max - area.x_min, 0.2);
   EXPECT_GE(area.y_max - area.y_min, 0.2);
@@ -116,11 +117,14 @@ void check_ranges(const std::string& name) {
     EXPECT_LT(r.object_xy[1], area.y_max);
     EXPECT_GE(r.object_yaw, -kPi);
     EXPECT_LT(r.object_yaw, kPi);
+    // Inside the task's yaw range (which may cross +-pi), drawn over all of it.
+    const double from_min = std::fmod(r.object_yaw - yaw.min + 4 * kPi, 2 * kPi);
+    EXPECT_LT(from_min, yaw.max - yaw.min + 1e-12) << name << " seed " << seed;
     x_lo = std::min(x_lo, r.object_xy[0]);
     x_hi = std::max(x_hi, r.object_xy[0]);
     y_lo = std::min(y_lo, r.object_xy[1]);
     y_hi = std::max(y_hi, r.object_xy[1]);
-    ++quadrant[static_cast<int>(std::floor((r.object_yaw + kPi) / (kPi / 2))) % 4];
+    ++quadrant[static_cast<int>(std::floor(from_min / ((yaw.max - yaw.min) / 4))) % 4];
     seen.insert(r.instance);
     EXPECT_GE(r.render.light_intensity, 0.8);
     EXPECT_LE(r.render.light_intensity, 1.2);
@@ -135,6 +139,11 @@ void check_ranges(const std::string& name) {
             .translation();
     EXPECT_NEAR(p.x(), r.object_xy[0], 1e-6);
     EXPECT_NEAR(p.y(), r.object_xy[1], 1e-6);
+    const Eigen::Matrix3d rot =
+        to_isometry(task->scene().pose(task->scene().find(name == "hang_mug" ? "mug" : "pencil")))
+            .linear();
+    const double scene_yaw = std::atan2(rot(1, 0), rot(0, 0));
+    EXPECT_NEAR(std::remainder(scene_yaw - r.object_yaw, 2 * kPi), 0.0, 1e-6);
   }
   EXPECT_GT(x_hi - x_lo, 0.9 * (area.x_max - area.x_min));
   EXPECT_GT(y_hi - y_lo, 0.9 * (area.y_max - area.y_min));
@@ -145,9 +154,61 @@ void check_ranges(const std::string& name) {
 
 TEST(Task, HangMugRandomisationRanges) {
   check_ranges("hang_mug");
+  TaskConfig full;
+  full.object_yaw = "full";
+  check_ranges("hang_mug", full);
 }
 TEST(Task, InsertPencilRandomisationRanges) {
   check_ranges("insert_pencil");
+}
+
+// Hang Mug's default yaw is the authors' 90-degree window, the handle (+x in the mug frame)
+// towards the robot's base (-x) +-45 degrees; "full" is the whole circle. Only the yaw's range
+// differs: the same seed draws the same instance, position and lighting either way, and Insert
+// Pencil's default is the full circle, bit for bit the draw it always was.
+TEST(Task, HangMugYawWindowFacesTheRobotAndKeepsTheOtherDraws) {
+  TaskConfig full;
+  full.object_yaw = "full";
+  auto window = make_task("hang_mug"), circle = make_task("hang_mug", full);
+  EXPECT_NEAR(window->yaw_range().min, 0.75 * kPi, 1e-12);
+  EXPECT_NEAR(window->yaw_range().max, 1.25 * kPi, 1e-12);
+  EXPECT_FALSE(window->yaw_range().full_circle());
+  EXPECT_TRUE(circle->yaw_range().full_circle());
+  EXPECT_EQ(window->yaw_range().text(), "[135, 225) deg");
+  int outside_window = 0;
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    window->reset(seed);
+    circle->reset(seed);
+    const TaskRandomization &w = window->randomization(), &c = circle->randomization();
+    EXPECT_EQ(w.instance, c.instance);
+    EXPECT_EQ(w.object_xy, c.object_xy);
+    EXPECT_EQ(w.render.light_direction, c.render.light_direction);
+    EXPECT_EQ(w.render.colour_scale, c.render.colour_scale);
+    const Eigen::Vector3d handle =
+        dynamic_cast<HangMugTask&>(*window).mug_pose().linear() * Eigen::Vector3d::UnitX();
+    // The handle points within 45 degrees of -x, the way the robot's base (at x = -0.5) faces.
+    EXPECT_LT(handle.x(), -std::cos(kPi / 4) + 1e-9) << seed;
+    EXPECT_LT(window->robot_base().position[0], -0.4);
+    outside_window += std::cos(c.object_yaw - kPi) < std::cos(kPi / 4);
+  }
+  EXPECT_GT(outside_window, 15);  // the full circle draws yaws the window never does
+  TaskConfig pencil_full;
+  pencil_full.object_yaw = "full";
+  auto pencil = make_task("insert_pencil"), pencil_circle = make_task("insert_pencil", pencil_full);
+  for (std::uint64_t seed : {0u, 5u, 200017u}) {
+    pencil->reset(seed);
+    pencil_circle->reset(seed);
+    EXPECT_EQ(pencil->randomization().object_yaw, pencil_circle->randomization().object_yaw);
+  }
+  TaskConfig bad;
+  bad.object_yaw = "half";
+  try {
+    make_task("hang_mug", bad);
+    ADD_FAILURE() << "a bad object_yaw was accepted";
+  } catch (const InitError& e) {
+    EXPECT_NE(std::string(e.what()).find("object_yaw"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("half"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Task, ResetIsDeterministicAndTestSplitUsesTestInstances) {

@@ -36,6 +36,8 @@ struct Rollout {
     backbone = bundle.task.make_backbone();
     sim::TaskConfig twin;
     twin.robot_urdf = bundle.task.field.robot.urdf;
+    twin.object_yaw =
+        "full";  // the bundled Hang Mug file's demonstrations drew from the full circle
     rollout =
         std::make_unique<sim::PolicyRollout>(task, twin, *bundle.model, bundle.task.field.pipeline,
                                              backbone.backbone.get(), bundle.task.refs, pool, opt);

@@ -66,6 +66,9 @@ void register_twin_node_command(CLI::App& app) {
   cmd->add_option("--split", args->node.split, "instance split: train or test");
   cmd->add_option("--fixture", args->node.fixture,
                   "mug tree / sharpener: train (the paper's fixed fixture) or test (held out)");
+  cmd->add_option(
+      "--object-yaw", args->node.object_yaw,
+      "the object's yaw at reset: default (the task's range) or full (the full circle)");
   cmd->add_option("--camera-rig", args->node.camera_rig,
                   "the twin's camera rig: front or around (sim_bullet/camera_rig.h); the one the "
                   "policy's demonstrations were rendered with (gendp deploy prints it)");

@@ -55,6 +55,7 @@ namespace fs = std::filesystem;
 
 struct CollectArgs {
   std::string task = "hang_mug", split = "train", fixture = "train", out, shard = "0/1";
+  std::string object_yaw = "default";  // sim::TaskConfig::object_yaw
   std::int64_t episodes = 200, seed_start = 0, traces = 0;
   bool no_images = false;
   int grasp_mode = -1;                      // -1: seed % modes (sim::RolloutOptions::grasp_mode)
@@ -107,6 +108,7 @@ void run_takeover_collect(const CollectArgs& a, std::int64_t k, std::int64_t n) 
   sim::TaskConfig twin;
   twin.split = a.split;
   twin.fixture = a.fixture;
+  twin.object_yaw = a.object_yaw;
   twin.robot_urdf = tc.field.robot.urdf;
   sim::PolicyRolloutOptions opt;
   opt.record_takeover = true;
@@ -185,6 +187,7 @@ void run_collect(const CollectArgs& a) {
   sim::TaskConfig cfg;
   cfg.split = a.split;
   cfg.fixture = a.fixture;
+  cfg.object_yaw = a.object_yaw;
   sim::RolloutOptions opt;
   opt.record_images = !a.no_images;
   opt.action_noise = a.noise;
@@ -254,6 +257,9 @@ void register_collect_command(CLI::App& app) {
   cmd->add_option("--split", args->split, "instance split: train or test");
   cmd->add_option("--fixture", args->fixture,
                   "mug tree / sharpener: train (the paper's fixed fixture) or test (held out)");
+  cmd->add_option("--object-yaw", args->object_yaw,
+                  "the object's yaw at reset: default (the task's range; Hang Mug a 90-degree "
+                  "window, handle towards the robot) or full (the full circle)");
   cmd->add_option("--episodes", args->episodes, "number of seeds to run (before sharding)");
   cmd->add_option("--seed-start", args->seed_start, "first seed");
   cmd->add_option("--out", args->out, "output folder (created if missing)");

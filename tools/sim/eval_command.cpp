@@ -38,7 +38,8 @@ namespace fs = std::filesystem;
 
 struct EvalArgs {
   std::string policy, task, split = "test", fixture = "train", out, shard = "0/1";
-  std::string camera_rig;  // "" = the policy's (support/demo_camera_rig.h)
+  std::string object_yaw = "default";  // sim::TaskConfig::object_yaw
+  std::string camera_rig;              // "" = the policy's (support/demo_camera_rig.h)
   std::int64_t episodes = 50, seed_start = 100000;
   int videos = 3, traces = 3, threads = 0, video_view = 2, stop_on_success = 0, action_steps = 0;
   int oracle_takeover = -1, oracle_takeover_at_step = -1;
@@ -95,6 +96,7 @@ void run_eval(const EvalArgs& a) {
   sim::TaskConfig twin;
   twin.split = a.split;
   twin.fixture = a.fixture;  // validated with the rest of the twin's config by the task
+  twin.object_yaw = a.object_yaw;
   twin.robot_urdf = tc.field.robot.urdf;
   sim::PolicyRolloutOptions opt;
   const std::string camera_rig = resolve_camera_rig(a.camera_rig, bundle.camera_rig, a.policy);
@@ -107,6 +109,7 @@ void run_eval(const EvalArgs& a) {
   sim::PolicyRollout rollout(task, twin, *bundle.model, tc.field.pipeline, backbone.backbone.get(),
                              tc.refs, pool, opt);
   const std::string label = tc.backbone_label();
+  const std::string yaw_range = sim::make_task(task, twin)->yaw_range().text();
   // A policy told the twin's state (a diagnostic, core/policy_config.h) says so everywhere.
   const std::string privileged = privileged_state_name(tc.policy.privileged);
   if (tc.policy.privileged != PrivilegedState::kNone) {
@@ -114,9 +117,10 @@ void run_eval(const EvalArgs& a) {
                 privileged.c_str());
   }
   std::printf(
-      "eval %s (%s split, %s fixture, camera rig %s) with %s: backbone %s, %s, %d thread(s)\n",
-      task.c_str(), a.split.c_str(), a.fixture.c_str(), camera_rig.c_str(), a.policy.c_str(),
-      label.c_str(), sampler.c_str(), tc.policy.threads);
+      "eval %s (%s split, %s fixture, object yaw %s, camera rig %s) with %s: backbone %s, %s, %d "
+      "thread(s)\n",
+      task.c_str(), a.split.c_str(), a.fixture.c_str(), yaw_range.c_str(), camera_rig.c_str(),
+      a.policy.c_str(), label.c_str(), sampler.c_str(), tc.policy.threads);
 
   nlohmann::json episodes = nlohmann::json::array();
   std::map<std::string, std::pair<int, int>> per_instance;  // instance -> (successes, runs)
@@ -223,6 +227,8 @@ void run_eval(const EvalArgs& a) {
                                  {"task", task},
                                  {"split", a.split},
                                  {"fixture", a.fixture},
+                                 {"object_yaw", a.object_yaw},
+                                 {"object_yaw_range", yaw_range},
                                  {"backbone", label},
                                  {"twin_revision", sim::kTwinRevision},
                                  {"grasp_assist_aligns", twin.grasp_assist_aligns},
@@ -264,8 +270,8 @@ void run_eval(const EvalArgs& a) {
   std::ofstream md(fs::path(a.out) / "eval.md");
   char line[512];
   md << "# Evaluation: " << task << ", " << a.split << " instances, " << a.fixture
-     << " fixture (twin revision " << sim::kTwinRevision << ", camera rig " << camera_rig
-     << ")\n\n";
+     << " fixture, object yaw " << yaw_range << " (twin revision " << sim::kTwinRevision
+     << ", camera rig " << camera_rig << ")\n\n";
   if (tc.policy.privileged != PrivilegedState::kNone) {
     md << "**Privileged twin state in the policy's condition: " << privileged
        << "** (a diagnostic; a robot does not observe it).\n\n";
@@ -358,6 +364,10 @@ void register_eval_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--fixture", a->fixture,
                   "Mug tree / sharpener: train (the paper's fixed fixture) or test (held out)")
+      ->capture_default_str();
+  cmd->add_option("--object-yaw", a->object_yaw,
+                  "The object's yaw at reset: default (the task's range; Hang Mug a 90-degree "
+                  "window, handle towards the robot) or full (the full circle)")
       ->capture_default_str();
   cmd->add_option("--episodes", a->episodes, "Number of seeds")->capture_default_str();
   cmd->add_option("--seed-start", a->seed_start,

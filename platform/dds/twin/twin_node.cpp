@@ -44,6 +44,7 @@ sim::TaskConfig task_config(const TwinNodeConfig& c) {
   sim::TaskConfig tc;
   tc.split = c.split;
   tc.fixture = c.fixture;
+  tc.object_yaw = c.object_yaw;
   if (c.max_steps > 0) tc.max_steps = c.max_steps;
   return tc;
 }

@@ -26,6 +26,7 @@ namespace gendp::dds {
 struct TwinNodeConfig {
   std::string task = "hang_mug", split = "test";
   std::string fixture = "train";        // sim::TaskConfig::fixture
+  std::string object_yaw = "default";   // sim::TaskConfig::object_yaw
   int max_steps = 0;                    // 0: the task's own limit
   bool labels = true;                   // publish the twin's part / instance label images
   double hold_timeout_s = 0.2;          // the arm's watchdog
