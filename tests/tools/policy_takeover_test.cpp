@@ -36,8 +36,6 @@ struct Rollout {
     backbone = bundle.task.make_backbone();
     sim::TaskConfig twin;
     twin.robot_urdf = bundle.task.field.robot.urdf;
-    twin.object_yaw =
-        "full";  // the bundled Hang Mug file's demonstrations drew from the full circle
     rollout =
         std::make_unique<sim::PolicyRollout>(task, twin, *bundle.model, bundle.task.field.pipeline,
                                              backbone.backbone.get(), bundle.task.refs, pool, opt);
@@ -45,8 +43,8 @@ struct Rollout {
 };
 
 TEST(PolicyTakeover, RecordsTheOracleFromTheTakeoverOn) {
-  // A seed on which the bundled policy lifts the mug on twin revision 2 (on 300001, used
-  // before, its grasp no longer lifts it: the assist needs the pads to squeeze).
+  // A seed on which the bundled policy lifts the mug (the file of 2026-12-24, the mug's yaw in
+  // the task's window; it lifted the mug on all 50 seen table seeds).
   constexpr std::uint64_t kLiftingSeed = 100002;
   sim::PolicyRolloutOptions opt;
   opt.oracle_takeover = 10;
