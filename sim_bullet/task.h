@@ -41,7 +41,9 @@ struct TaskConfig {
   // is the paper's protocol (seed Table 1: unseen = unseen mugs / pencils; "a fixed mug
   // tree", one sharpener), "test" the held-out fixture, a harder protocol than the paper's.
   std::string fixture = "train";
-  double physics_hz = 250.0;  // multiple of 50, >= 240
+  // Multiple of 50, >= 240. 500 from twin revision 5 (250 before): a 4.5 mm branch and a 6 mm
+  // handle overlap by a few mm per step at 250 Hz when the mug moves at 0.5 m/s.
+  double physics_hz = 500.0;
   int max_steps = kMaxPolicySteps;
   bool grasp_assist = true;  // see RobotBody: on a close command, once both fingers touch
   // The assist holds a long object as the pads' squeeze turns it (RobotBody): on from twin

@@ -56,8 +56,13 @@ void HangMugTask::build_objects(const TaskRandomization& r) {
   tree_ = catalog_.make(config().fixture == "test" ? "mug_tree_test_00" : "mug_tree_train_00");
   tree_id_ = scene().add_object("mug_tree", rigid_spec(tree_.physics, true),
                                 yaw_pose(kTreeX, kTreeY, tree_.physics.rest_height, kTreeYaw));
+  // Rolling friction (as the pencil's): without it a mug swinging on the branch kept swinging
+  // for seconds (the handle rolls on the branch without loss) and could walk off it (twin
+  // revision 5).
+  RigidSpec mug_spec = rigid_spec(mug_.physics, false);
+  mug_spec.rolling_friction = 0.01;
   mug_id_ = scene().add_object(
-      "mug", rigid_spec(mug_.physics, false),
+      "mug", mug_spec,
       yaw_pose(r.object_xy[0], r.object_xy[1], mug_.physics.rest_height, r.object_yaw));
 }
 

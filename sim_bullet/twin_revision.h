@@ -12,9 +12,13 @@
 //      (ArmControllerConfig::ik_restarts 0): a target the wrist cannot reach stalls the arm at
 //      the limit instead of jumping a joint by radians in one tick and throwing the arm
 //      (the "object left the table" blow-ups of Insert Pencil; 2026-12-22).
+//   5: contact physics: split impulse for every rigid-body penetration (World), 500 Hz physics
+//      (TaskConfig::physics_hz, was 250) and rolling friction on the mug (HangMugTask): a mug
+//      released onto the branch, or hanging on it, is no longer thrown off the tree or left
+//      swinging until it walks off (2026-12-24).
 namespace gendp::sim {
 
-inline constexpr int kTwinRevision = 4;
+inline constexpr int kTwinRevision = 5;
 
 // The oracles' revision: bumped whenever a change to an oracle changes the demonstrations it
 // records (what a policy does on a seed is unchanged). `gendp collect` writes both revisions

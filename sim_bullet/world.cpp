@@ -84,6 +84,13 @@ World::World(const WorldConfig& config)
                                                         solver_.get(), collision_config_.get())) {
   world_->setGravity(btVector3(0, 0, btScalar(config_.gravity_z)));
   world_->getSolverInfo().m_numIterations = config_.solver_iterations;
+  // Split impulse for every penetration (Bullet splits only those deeper than 4 cm): a rigid
+  // body's overlap is corrected in position, not by a contact velocity. With the velocity
+  // correction (ERP 0.8) a 1 cm overlap at 250 Hz is a push of ~2 m/s, and a mug released onto
+  // the branch, or hanging on it, was thrown off the tree (twin revision 5). Contacts with the
+  // robot (a btMultiBody) are unchanged: Bullet's multibody solver does not split.
+  world_->getSolverInfo().m_splitImpulse = 1;
+  world_->getSolverInfo().m_splitImpulsePenetrationThreshold = 0;
 
   // The table: a static box whose top face is z = 0.
   const auto& h = config_.table_half_extents;

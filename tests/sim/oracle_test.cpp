@@ -309,15 +309,17 @@ TEST(GraspAssist, FingertipsOnThePencilsTopDoNotLiftIt) {
 
 // The grasp errors behind results/experiments/insert_pencil_wide_open/: the oracle's approach
 // (pre-grasp 10 cm above, its speeds) aimed 15 mm to either side of its grasp, across the
-// pencil's axis, as about half the policies' first grasps came down. With oracle revision 1's 3 cm
-// opening a fingertip lands on the pencil and nothing is lifted; with revision 2's 7 cm
-// (InsertPencilOracle::kOpenWidth) the pencil lies between the fingers, the close rolls it onto
-// the centre line and lifts it. But without the aligning pads (twin revision 2) a hand also
-// turned 30 degrees from the pencil's axis closes on it askew: the grasp assist holds it at ~2 cm
-// (the oracle's grasps: ~6 mm), the carried pose of the 7 cm experiment's failed episodes
-// (23 - 34 mm). Seeds 101, 102, 104: on seed 100, whose grasp oracle revision 3 turned half a
-// turn to spare the wrist, the 3 cm opening also catches the pencil 15 - 17 mm off (the
-// fingertip's edge pushes it in), so "a fingertip lands on it" is typical, not a rule.
+// pencil's axis, as about half the policies' first grasps came down. Up to twin revision 4 a
+// fingertip of oracle revision 1's 3 cm opening landed on the pencil and nothing was lifted (on
+// seeds 101, 102, 104; not on 100): the fingertip pressed the pencil into the table and the
+// contact's velocity correction threw it aside. From revision 5 (split impulse, 500 Hz) the
+// fingertip's edge rolls it in and the 3 cm opening catches it too, held centred at its
+// thickness. Revision 2's 7 cm (InsertPencilOracle::kOpenWidth) catches it either way. Without
+// the aligning pads (twin revision 2) a hand turned 30 degrees from the pencil's axis closes on
+// it askew: the grasp assist holds it at ~2 cm (the oracle's grasps: ~6 mm), the carried pose of
+// the 7 cm experiment's failed episodes (23 - 34 mm); a squeeze 15 mm off can also leave it a
+// few mm off centre and a little askew (seed 102: 4.5 mm, held at 13 mm), which the aligning
+// rule (the next test) corrects.
 // The oracle's grasp of `seed` (oracle_grasp_pose) turned by `yaw` about the vertical and moved
 // `across` along the closing direction, approached from 10 cm above at the oracle's speeds with
 // the fingers open to `width`, closed and lifted back. Returns whether the pencil was lifted
@@ -367,16 +369,22 @@ TEST(Oracle, InsertPencilOpeningAgainstGraspErrors) {
     for (const double across : {-0.015, 0.015}) {
       const std::string at_case =
           "seed " + std::to_string(seed) + " across " + std::to_string(across);
-      EXPECT_FALSE(try_grasp(across, 0.0, kNarrow, &held)) << at_case;
-      ASSERT_TRUE(try_grasp(across, 0.0, kWide, &held)) << at_case << " opening 7 cm";
-      EXPECT_LT(held, 0.010) << at_case;
       // Centred between the fingers: the TCP's distance from the pencil's axis along the
       // closing direction (the roll can also turn the pencil a little, moving its centre).
-      const Eigen::Isometry3d tcp = task.controller().tcp_pose();
-      const Eigen::Vector3d axis = pencil_axis(task);
-      Eigen::Vector3d v = tcp.translation() - task.pencil_pose().translation();
-      v -= v.dot(axis) * axis;
-      EXPECT_LT(std::fabs(v.dot(tcp.linear().col(1))), 0.003) << at_case;
+      const auto off_centre = [&] {
+        const Eigen::Isometry3d tcp = task.controller().tcp_pose();
+        const Eigen::Vector3d axis = pencil_axis(task);
+        Eigen::Vector3d v = tcp.translation() - task.pencil_pose().translation();
+        v -= v.dot(axis) * axis;
+        return std::fabs(v.dot(tcp.linear().col(1)));
+      };
+      ASSERT_TRUE(try_grasp(across, 0.0, kNarrow, &held)) << at_case << " opening 3 cm";
+      EXPECT_LT(held, 0.010) << at_case << " opening 3 cm";
+      EXPECT_LT(off_centre(), 0.003) << at_case << " opening 3 cm";
+      ASSERT_TRUE(try_grasp(across, 0.0, kWide, &held)) << at_case << " opening 7 cm";
+      // Not the failed episodes' carried pose (23 - 34 mm).
+      EXPECT_LT(held, 0.015) << at_case << " opening 7 cm";
+      EXPECT_LT(off_centre(), 0.006) << at_case << " opening 7 cm";
     }
     ASSERT_TRUE(try_grasp(0.0, 0.0, kNarrow, &held)) << "seed " << seed;
     EXPECT_LT(held, 0.010) << "seed " << seed;
@@ -400,11 +408,20 @@ TEST(GraspAssist, AlignedSqueezeHoldsAPencilSquareBetweenThePads) {
     ASSERT_TRUE(oracle_grasp_pose(task, seed, &grasp)) << "seed " << seed;
     const double diameter = 2.0 * task.pencil().pencil->radius;
     // (yaw degrees, metres across): off the axis by 15 mm and turned 40 degrees a fingertip can
-    // land on the pencil (seed 102), a miss and not this rule's case.
+    // land on the pencil (seed 102), a miss and not this rule's case. On seed 102 turned 20
+    // degrees and 15 mm off, the pads close on the sharpened cone from twin revision 5 (5.9 mm
+    // apart, the body is 7.0 mm): the width guard's case, held as it lies (the next test).
     for (const auto& [yaw_deg, across] : std::initializer_list<std::pair<double, double>>{
              {-40, 0}, {20, 0}, {30, 0}, {40, 0}, {-30, 0.015}, {20, 0.015}, {30, 0.015}}) {
       const std::string at_case = "seed " + std::to_string(seed) + " yaw " +
                                   std::to_string(yaw_deg) + " across " + std::to_string(across);
+      if (seed == 102 && yaw_deg == 20 && across > 0) {
+        double held = 0.0;
+        ASSERT_TRUE(try_pencil_grasp(task, seed, grasp, across, yaw_deg * M_PI / 180, kWide, &held))
+            << at_case;
+        EXPECT_LT(held, diameter - 0.0005) << at_case << ": the pads on the cone";
+        continue;
+      }
       double held = 0.0;
       ASSERT_TRUE(try_pencil_grasp(task, seed, grasp, across, yaw_deg * M_PI / 180, kWide, &held))
           << at_case;

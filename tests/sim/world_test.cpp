@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -50,6 +51,30 @@ TEST(World, DroppedSphereRestsOnTheTableTop) {
   world.step_seconds(2.0);
   EXPECT_NEAR(world.pose(ball).position[2], 0.02, 1e-3);
   EXPECT_LT(speed(world.linear_velocity(ball)), 1e-2);
+}
+
+// Twin revision 5: an overlap is pushed out in position (split impulse for every penetration),
+// not by a contact velocity. With Bullet's default (velocity correction for overlaps under
+// 4 cm) a box started 1 cm inside the table left it at 0.5 m/s at 250 Hz (1 m/s at 500 Hz) and
+// jumped 4 mm (4 cm) clear of it; a mug the hand pressed into the branch was thrown off the
+// tree that way.
+TEST(World, OverlapIsPushedOutWithoutAKick) {
+  for (double hz : {250.0, 500.0}) {
+    WorldConfig cfg;
+    cfg.step_hz = hz;
+    World world(cfg);
+    const double half = 0.03;
+    const BodyId box = world.add_box({half, half, half}, 0.25, at(0.0, 0.0, half - 0.01));
+    double top = 0.0, fastest = 0.0;
+    for (int i = 0; i < static_cast<int>(0.5 * hz); ++i) {
+      world.step(1);
+      top = std::max(top, world.pose(box).position[2]);
+      fastest = std::max(fastest, speed(world.linear_velocity(box)));
+    }
+    EXPECT_LT(top, half + 0.002) << hz << " Hz";
+    EXPECT_LT(fastest, 0.3) << hz << " Hz";
+    EXPECT_NEAR(world.pose(box).position[2], half, 1e-3) << hz << " Hz";
+  }
 }
 
 TEST(World, FreeFallFollowsGravity) {
