@@ -276,6 +276,7 @@ PolicyEpisode PolicyRollout::run(std::uint64_t seed) {
   ep.steps = task.steps_taken();
   ep.ik_misses = task.controller().ik_misses();
   ep.success = task.success();
+  ep.held_at_end = task.robot().grasp_engaged();
   if (oracle && options_.record_takeover && cameras_.recorded_frames() != ep.demo.frames) {
     throw InitError("sim::PolicyRollout: recorded frames differ from the takeover's steps");
   }

@@ -30,12 +30,14 @@ struct Rollout {
   BackboneInstance backbone;
   ThreadPool pool{2};
   std::unique_ptr<sim::PolicyRollout> rollout;
-  Rollout(const std::string& task, const sim::PolicyRolloutOptions& opt)
+  Rollout(const std::string& task, const sim::PolicyRolloutOptions& opt,
+          int max_steps = sim::kMaxPolicySteps)
       : bundle(load_policy_bundle(test::repo_root() + "/policies/" + task + ".safetensors", 2,
                                   paths(task))) {
     backbone = bundle.task.make_backbone();
     sim::TaskConfig twin;
     twin.robot_urdf = bundle.task.field.robot.urdf;
+    twin.max_steps = max_steps;
     rollout =
         std::make_unique<sim::PolicyRollout>(task, twin, *bundle.model, bundle.task.field.pipeline,
                                              backbone.backbone.get(), bundle.task.refs, pool, opt);
@@ -88,6 +90,18 @@ TEST(PolicyTakeover, RecordsTheOracleFromTheTakeoverOn) {
   EXPECT_EQ(e2.takeover_step, ep.takeover_step);
   EXPECT_EQ(e2.steps, 400);
   EXPECT_EQ(e2.demo.frames, 0);
+  EXPECT_TRUE(e2.success);
+  EXPECT_FALSE(e2.held_at_end) << "the oracle let go of the mug on the branch";
+}
+
+// PolicyEpisode::held_at_end (eval.json's successes_held_at_end): an episode cut short while the
+// policy carries the mug ends with it in the hand.
+TEST(PolicyTakeover, HeldAtEndSaysTheHandStillHoldsTheObject) {
+  Rollout r("hang_mug", {}, 60);
+  const sim::PolicyEpisode ep = r.rollout->run(100002);
+  ASSERT_EQ(ep.steps, 60);
+  ASSERT_GT(ep.trace.back()[6], ep.trace.front()[6] + 0.05) << "not carried at step 60";
+  EXPECT_TRUE(ep.held_at_end);
 }
 
 // A takeover at a fixed step before the policy's grasp: the oracle grasps the mug afresh where

@@ -133,6 +133,7 @@ void run_eval(const EvalArgs& a) {
   // reward over the episode, GenDP's MultiStepWrapper); the spec and the paper's text judge the
   // final state, which `successes` counts.
   std::int64_t met_any_step = 0;
+  std::int64_t successes_held = 0;  // successes whose object the hand still holds at the end
   const auto t_start = std::chrono::steady_clock::now();
   for (std::int64_t i = 0; i < a.episodes; ++i) {
     if (i % shard_n != shard_k) continue;
@@ -142,6 +143,7 @@ void run_eval(const EvalArgs& a) {
     ++runs;
     successes += ep.success ? 1 : 0;
     met_any_step += ep.first_success_step >= 0 ? 1 : 0;
+    successes_held += ep.success && ep.held_at_end ? 1 : 0;
     failed_steps += ep.failed_steps;
     ik_misses += ep.ik_misses;
     const sim::EpisodeSummary summary = sim::summarize_episode(ep.trace);
@@ -161,9 +163,10 @@ void run_eval(const EvalArgs& a) {
     all.field.insert(all.field.end(), t.field.begin(), t.field.end());
     all.encoder.insert(all.encoder.end(), t.encoder.begin(), t.encoder.end());
     all.denoise.insert(all.denoise.end(), t.denoise.begin(), t.denoise.end());
-    std::printf("  seed %llu  %-18s %s  %3d steps  %2d chunks  policy p50 %.1f ms%s%s\n",
+    std::printf("  seed %llu  %-18s %s  %3d steps  %2d chunks  policy p50 %.1f ms%s%s%s\n",
                 static_cast<unsigned long long>(seed), ep.instance.c_str(),
                 ep.success ? "success" : "FAILURE", ep.steps, ep.chunks, percentile(ep_policy, 0.5),
+                ep.held_at_end ? "  object still in the hand" : "",
                 ep.failed_steps ? "  failed steps: " : "",
                 ep.failed_steps
                     ? (std::to_string(ep.failed_steps) + " (" + ep.first_error + ")").c_str()
@@ -204,6 +207,7 @@ void run_eval(const EvalArgs& a) {
                         {"object_max_rise_m", summary.max_rise_m},
                         {"object_final_rise_m", summary.final_rise_m},
                         {"left_table", summary.left_table},
+                        {"held_at_end", ep.held_at_end},
                         {"steps", ep.steps},
                         {"chunks", ep.chunks},
                         {"failed_steps", ep.failed_steps},
@@ -242,6 +246,7 @@ void run_eval(const EvalArgs& a) {
                                  {"success_rate", w.rate},
                                  {"wilson95", {w.low, w.high}},
                                  {"met_any_step", met_any_step},
+                                 {"successes_held_at_end", successes_held},
                                  {"met_any_step_rate", w_any.rate},
                                  {"met_any_step_wilson95", {w_any.low, w_any.high}},
                                  {"failed_steps", failed_steps},
@@ -308,6 +313,11 @@ void run_eval(const EvalArgs& a) {
                 static_cast<long long>(met_any_step), static_cast<long long>(runs),
                 100 * w_any.rate, 100 * w_any.low, 100 * w_any.high);
   md << line;
+  std::snprintf(line, sizeof line,
+                "Of the successes, %lld end with the object still in the hand (the criterion "
+                "is where the object is; a held object there meets it, never let go of).\n\n",
+                static_cast<long long>(successes_held));
+  md << line;
   // The failure breakdown (sim/episode_outcome.h: from the object's traced heights and the
   // criterion per step).
   md << "| outcome | episodes |\n|---|---|\n";
@@ -340,12 +350,13 @@ void run_eval(const EvalArgs& a) {
   if (a.oracle_takeover_at_step >= 0)
     takeover_label = " (oracle takeover at step " + std::to_string(a.oracle_takeover_at_step) + ")";
   std::printf(
-      "%s %s%s: %lld / %lld successes = %.1f %% (95 %% CI %.1f - %.1f %%), backbone %s; "
-      "policy step p50 %.1f ms p99 %.1f ms; fields p50 %.1f ms; %.0f s; wrote %s/eval.{json,md}\n",
+      "%s %s%s: %lld / %lld successes = %.1f %% (95 %% CI %.1f - %.1f %%; %lld with the object "
+      "still in the hand), backbone %s; policy step p50 %.1f ms p99 %.1f ms; fields p50 %.1f ms; "
+      "%.0f s; wrote %s/eval.{json,md}\n",
       task.c_str(), a.split.c_str(), takeover_label.c_str(), static_cast<long long>(successes),
-      static_cast<long long>(runs), 100 * w.rate, 100 * w.low, 100 * w.high, label.c_str(),
-      percentile(policy_ms, 0.5), percentile(policy_ms, 0.99), percentile(fields_ms, 0.5), wall_s,
-      a.out.c_str());
+      static_cast<long long>(runs), 100 * w.rate, 100 * w.low, 100 * w.high,
+      static_cast<long long>(successes_held), label.c_str(), percentile(policy_ms, 0.5),
+      percentile(policy_ms, 0.99), percentile(fields_ms, 0.5), wall_s, a.out.c_str());
 }
 
 }  // namespace
