@@ -89,8 +89,9 @@ struct PolicyEpisode {
   int failed_steps = 0;  // perception or policy errors (the arm held)
   int ik_misses = 0;     // 50 Hz ticks whose IK did not converge (a target out of reach)
   // The grasp assist still holds the object after the last step: the criterion of spec §7
-  // (where the object is) can be met by an object the hand holds there, a Hang Mug "success"
-  // with the mug never let go of.
+  // (where the object is) can be met by an object the hand holds there: a Hang Mug "success"
+  // with the mug never let go of (Insert Pencil's oracle holds the pencil in the sharpener to
+  // the end, so there it is the rule).
   bool held_at_end = false;
   std::string first_error;
   StageTimes times;

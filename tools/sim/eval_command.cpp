@@ -315,7 +315,9 @@ void run_eval(const EvalArgs& a) {
   md << line;
   std::snprintf(line, sizeof line,
                 "Of the successes, %lld end with the object still in the hand (the criterion "
-                "is where the object is; a held object there meets it, never let go of).\n\n",
+                "is where the object is, so a held object there meets it: a Hang Mug mug held "
+                "beside the branch is not hung; Insert Pencil's oracle holds the pencil in the "
+                "sharpener to the end).\n\n",
                 static_cast<long long>(successes_held));
   md << line;
   // The failure breakdown (sim/episode_outcome.h: from the object's traced heights and the
