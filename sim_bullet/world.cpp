@@ -86,9 +86,10 @@ World::World(const WorldConfig& config)
   world_->getSolverInfo().m_numIterations = config_.solver_iterations;
   // Split impulse for every penetration (Bullet splits only those deeper than 4 cm): a rigid
   // body's overlap is corrected in position, not by a contact velocity. With the velocity
-  // correction (ERP 0.8) a 1 cm overlap at 250 Hz is a push of ~2 m/s, and a mug released onto
-  // the branch, or hanging on it, was thrown off the tree (twin revision 5). Contacts with the
-  // robot (a btMultiBody) are unchanged: Bullet's multibody solver does not split.
+  // correction a box started 1 cm inside the table left it at 0.5 m/s (250 Hz; 1 m/s at 500 Hz,
+  // World.OverlapIsPushedOutWithoutAKick), and a mug released onto the branch, or hanging on
+  // it, was thrown off the tree (twin revision 5). Contacts with the robot (a btMultiBody) are
+  // unchanged: Bullet's multibody solver does not split.
   world_->getSolverInfo().m_splitImpulse = 1;
   world_->getSolverInfo().m_splitImpulsePenetrationThreshold = 0;
 
